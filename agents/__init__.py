@@ -1,0 +1,1 @@
+"""Reference agents of hrc-bench (importable as hrc_bench_agents)."""

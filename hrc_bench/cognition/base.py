@@ -1,0 +1,46 @@
+"""The anchor-provider interface (entry-point group ``hrc_bench.anchor_providers``), SPEC.md §1 F_COG.
+
+Each agent's provider proposes a sequence of planar waypoints for the object's CoM from that agent's
+egocentric view; :func:`hrc_bench.cognition.consensus.reconcile` merges the two proposals into the one
+sequence T that feeds the observation's guidance block and the nominal controller.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from hrc_bench.scenario import Pose2D, ScenarioSpec
+
+
+@dataclass(frozen=True)
+class AgentView:
+    """What one agent senses when it plans, all in the world frame.
+
+    agent: "g1" or "human". pose: the agent's base pose. object_pose: the object's planar CoM pose.
+    ray_angles: (36,) ray directions [rad] relative to the agent's heading.
+    ray_dist: (36,) distance to the first hit [m], ``ray_max`` where nothing was hit.
+    ray_max: the rays' range [m]. goal: the task goal for the object's CoM.
+    scenario: the full spec — privileged; only the ``oracle`` provider may read its walls.
+    """
+
+    agent: str
+    pose: Pose2D
+    object_pose: Pose2D
+    ray_angles: np.ndarray
+    ray_dist: np.ndarray
+    ray_max: float
+    goal: Pose2D
+    scenario: ScenarioSpec
+
+
+class AnchorProvider(Protocol):
+    """Proposes anchors. ``propose`` returns (K, 3) world-frame waypoints (x [m], y [m], yaw [rad]) for the
+    object's CoM, ending at the goal; K ≥ 1. The yaw column is the heading the object should have there."""
+
+    id: str  #: versioned id, e.g. "oracle-v0"
+
+    def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None: ...
+
+    def propose(self, view: AgentView) -> np.ndarray: ...

@@ -1,0 +1,44 @@
+"""Typed exceptions of hrc-bench. Each one says what was wrong and, where there is a choice, what is valid."""
+from __future__ import annotations
+
+
+class HRCError(Exception):
+    """Base class of every error hrc-bench raises on purpose."""
+
+
+class UnknownNameError(HRCError, KeyError):
+    """A scenario id, partner, agent, anchor provider or keyword that is not registered.
+
+    The message lists the valid names.
+    """
+
+    def __init__(self, kind: str, name: str, valid):
+        self.kind, self.name, self.valid = kind, name, sorted(valid)
+        super().__init__(f"unknown {kind} {name!r}; valid: {', '.join(self.valid) or '(none registered)'}")
+
+    def __str__(self) -> str:  # KeyError would repr() the message
+        return self.args[0]
+
+
+class PluginLoadError(HRCError):
+    """An entry point was found but importing or building it failed."""
+
+
+class ActionError(HRCError, ValueError):
+    """An action with the wrong shape, dtype or a non-finite value."""
+
+
+class ControllerError(HRCError, RuntimeError):
+    """The whole-body controller could not produce a command (e.g. the QP failed)."""
+
+
+class SolverFailure(ControllerError):
+    """OSQP did not return a solution; `status` is OSQP's status string."""
+
+    def __init__(self, status: str):
+        self.status = status
+        super().__init__(f"whole-body QP failed: OSQP status {status!r}")
+
+
+class ResultFileError(HRCError, ValueError):
+    """A result record that is malformed or does not match `leaderboard/schema.json`."""
