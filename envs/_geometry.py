@@ -69,6 +69,6 @@ def place(base, yaw: float, reach: float, half_width: float, z: float) -> Placem
 # Agents' standard stance distances (pelvis/base to the hand line) [m]
 G1_REACH = 0.33      # the G1 holds the object 0.33 m ahead of its pelvis, hands 0.20 m to each side
 G1_HALF_WIDTH = 0.20
-HUMAN_REACH = 0.40   # a human facing the object holds it 0.40 m ahead of the pelvis
-HUMAN_BEHIND = -0.22  # a human leading forward holds it behind the back
+HUMAN_REACH = 0.30   # a human facing the object holds it 0.30 m ahead of the pelvis
+HUMAN_BEHIND = -0.15  # a human leading forward holds it behind the back
 HUMAN_HALF_WIDTH = 0.22

@@ -1,7 +1,7 @@
 """OSP — orientation-sensitive pushing of a caster-mounted cart (S11 alignment, S12 turnaround, S13 corner entry).
 
-The cart: a 1.0 × 0.6 × 0.8 m trolley of 20 kg on swivel casters (modelled as floor friction 0.04, so a
-push of ~8 N keeps it rolling). The G1 pushes at the rear handle (top edge, 0.8 m above the floor), facing
+The cart: a 1.0 × 0.6 × 0.9 m trolley of 20 kg on swivel casters (modelled as floor friction 0.04, so a
+push of ~8 N keeps it rolling). The G1 pushes at the rear handle (top edge, 0.9 m above the floor), facing
 forward; the human steers at the front, walking forward with the handle behind them. Tilt is undefined for a
 pushed object, so α̇ is not reported and the reward's tilt term vanishes (SPEC.md §4).
 """
@@ -12,9 +12,9 @@ from hrc_bench.scenario import ObjectSpec, Pose2D, ScenarioSpec, Wall
 from ._geometry import (G1_HALF_WIDTH, G1_REACH, HUMAN_BEHIND, HUMAN_HALF_WIDTH, corridor, place,
                         segment_wall)
 
-CART = ObjectSpec(kind="cart", size=(1.0, 0.6, 0.8), mass=20.0, carry_height=0.4, floor_friction=0.04)
-_G1 = place((-0.48 - G1_REACH, 0.0), 0.0, G1_REACH, G1_HALF_WIDTH, z=0.4)
-_HUMAN = place((0.48 - HUMAN_BEHIND, 0.0), 0.0, HUMAN_BEHIND, HUMAN_HALF_WIDTH, z=0.4)
+CART = ObjectSpec(kind="cart", size=(1.0, 0.6, 0.9), mass=20.0, carry_height=0.45, floor_friction=0.04)
+_G1 = place((-0.48 - G1_REACH, 0.0), 0.0, G1_REACH, G1_HALF_WIDTH, z=0.45)
+_HUMAN = place((0.48 - HUMAN_BEHIND, 0.0), 0.0, HUMAN_BEHIND, HUMAN_HALF_WIDTH, z=0.45)
 
 S11 = ScenarioSpec(
     id="HRC-S11-v0", category="OSP", name="alignment",

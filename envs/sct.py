@@ -1,6 +1,6 @@
 """SCT — spatially-confined transport of a carried table (S21 narrow gate, S22 S-path, S23 U-path).
 
-The table: 1.2 × 0.6 × 0.05 m, 8 kg, carried level at 0.8 m. The G1 holds the rear edge facing forward; the
+The table: 1.2 × 0.6 × 0.05 m, 8 kg, carried level at 0.9 m. The G1 holds the rear edge facing forward; the
 human leads at the front, walking forward with the table behind them (a stretcher carry). Corridors are 1.8 m
 wide and the gate 1.0 m (SPEC.md §6: doors 0.8–1.2 m, corridors 1.2–2 m).
 """
@@ -9,7 +9,7 @@ from hrc_bench.scenario import ObjectSpec, Pose2D, ScenarioSpec
 from ._geometry import (G1_HALF_WIDTH, G1_REACH, HUMAN_BEHIND, HUMAN_HALF_WIDTH, corridor, place,
                         segment_wall)
 
-TABLE = ObjectSpec(kind="box", size=(1.2, 0.6, 0.05), mass=8.0, carry_height=0.8)
+TABLE = ObjectSpec(kind="box", size=(1.2, 0.6, 0.05), mass=8.0, carry_height=0.9)
 _G1 = place((-0.55 - G1_REACH, 0.0), 0.0, G1_REACH, G1_HALF_WIDTH, z=0.0)
 _HUMAN = place((0.55 - HUMAN_BEHIND, 0.0), 0.0, HUMAN_BEHIND, HUMAN_HALF_WIDTH, z=0.0)
 

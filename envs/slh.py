@@ -1,6 +1,6 @@
 """SLH — super-long object handling (S31 facing mode, S32 lateral shuffle, S33 pivoting).
 
-The object: a 3.0 × 0.3 × 0.05 m board of 6 kg carried level at 0.8 m, one partner near each end.
+The object: a 3.0 × 0.3 × 0.05 m board of 6 kg carried level at 0.9 m, one partner near each end.
 S31: the partners face each other and the G1 walks backward. S32: both stand on the same long side and
 step sideways along a 1.5 m corridor. S33: forward carry round a 90° corner of a 2.2 m L-corridor, where the
 board must pivot.
@@ -12,7 +12,7 @@ from hrc_bench.scenario import ObjectSpec, Pose2D, ScenarioSpec
 from ._geometry import (G1_HALF_WIDTH, G1_REACH, HUMAN_BEHIND, HUMAN_HALF_WIDTH, HUMAN_REACH, corridor,
                         place)
 
-BOARD = ObjectSpec(kind="long", size=(3.0, 0.3, 0.05), mass=6.0, carry_height=0.8)
+BOARD = ObjectSpec(kind="long", size=(3.0, 0.3, 0.05), mass=6.0, carry_height=0.9)
 _END = 1.42  # grasp line distance from the CoM along the board [m]
 
 S31 = ScenarioSpec(

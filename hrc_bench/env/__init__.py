@@ -1,1 +1,4 @@
-"""env"""
+"""The two env APIs over one simulation core."""
+from hrc_bench.env.config import EnvConfig
+
+__all__ = ["EnvConfig"]

@@ -1,0 +1,86 @@
+"""PettingZoo ``ParallelEnv`` over :class:`~hrc_bench.env.core.HRCCore`, agents ``g1`` and ``human``."""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from hrc_bench.env.core import AGENTS, HRCCore
+from hrc_bench.errors import UnknownNameError
+from hrc_bench.task.observation import DIM
+
+RENDER_MODES = ("human", "rgb_array")
+
+
+class HRCParallelEnv(ParallelEnv):
+    """Both agents act at 2 Hz from their own 210-value observation; they share one team reward.
+
+    learners: the agents exposed to the caller (``possible_agents``); any agent left out is driven inside the
+    env — the human by the partner model ``human``, the G1 by a = 0 (the nominal controller).
+    """
+
+    metadata = {"name": "hrc_bench_v0", "render_modes": list(RENDER_MODES), "render_fps": 2}
+
+    def __init__(self, scenario_id: str, human: str = "follower", human_params: dict | None = None,
+                 anchors: str = "oracle", learners=AGENTS, render_mode: str | None = None, config=None,
+                 partner_id: str | None = None):
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise UnknownNameError("render_mode", render_mode, RENDER_MODES)
+        learners = tuple(learners)
+        for a in learners:
+            if a not in AGENTS:
+                raise UnknownNameError("agent", a, AGENTS)
+        self.render_mode = render_mode
+        self.core = HRCCore(scenario_id, human=human, human_params=human_params, anchors=anchors, config=config,
+                            gui=render_mode == "human", partner_id=partner_id)
+        self.possible_agents = [a for a in AGENTS if a in learners]
+        self.agents = []
+        self.metadata = dict(self.metadata, render_fps=self.core.cfg.policy_hz)
+
+    @functools.lru_cache(maxsize=None)
+    def observation_space(self, agent):
+        return spaces.Box(-np.inf, np.inf, shape=(DIM,), dtype=np.float32)
+
+    @functools.lru_cache(maxsize=None)
+    def action_space(self, agent):
+        return spaces.Box(-1.0, 1.0, shape=(11,), dtype=np.float32)
+
+    def reset(self, seed=None, options=None):
+        obs = self.core.reset(seed=seed, options=options)
+        self.agents = list(self.possible_agents)
+        info = {"t": 0.0, "success": False, "failure": None, "anchors": self.core.cognition.anchors.tolist(),
+                "anchor_provider": self.core.cognition.provider_ids, "hand_force": [[0.0] * 3] * 2}
+        return {a: obs[a] for a in self.agents}, {a: dict(info) for a in self.agents}
+
+    def step(self, actions):
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"actions missing for agents {missing}; expected one for each of {self.agents}")
+        extra = [a for a in actions if a not in self.agents]
+        if extra:
+            raise UnknownNameError("acting agent", extra[0], self.agents)
+        obs, rew, term, trunc, info = self.core.step(dict(actions))
+        out = ({a: obs[a] for a in self.agents}, {a: float(rew) for a in self.agents},
+               {a: bool(term) for a in self.agents}, {a: bool(trunc) for a in self.agents},
+               {a: dict(info) for a in self.agents})
+        if term or trunc:
+            self.agents = []
+        return out
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self.core.render_rgb()
+        return None
+
+    def describe(self) -> dict:
+        return self.core.describe()
+
+    def close(self):
+        self.core.close()
+
+    def state(self) -> np.ndarray:
+        """Global state for centralised critics: both agents' current observations, g1 then human."""
+        obs = self.core._obs_cache
+        return np.concatenate([obs["g1"], obs["human"]])

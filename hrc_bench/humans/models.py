@@ -1,0 +1,209 @@
+"""The built-in partner zoo. Each model returns the human's residual action a = (u_wanted − u_base) / M.
+
+All models start from the nominal transport command u_base (the anchors' plan, SPEC.md §3) and change it
+in their own way. Parameters are dataclass fields with units; ``params`` is what a result records.
+
+| id            | behaviour                                                                                   |
+|---------------|---------------------------------------------------------------------------------------------|
+| leader-v0     | follows the plan at ``speed_scale`` × the nominal speed, ramped by a minimum-jerk profile over ``ramp_s`` |
+| follower-v0   | admittance: m·v̇ + b·v = F (heading frame), τ-damped turning; moves only with the force it feels |
+| role-switch-v0| leader ↔ follower at exponentially distributed times (mean ``mean_switch_s``), Fig. 1b   |
+| hesitant-v0   | a leader that stops for ``stop_s`` after every ``go_s`` (both drawn uniformly per pause)      |
+| noisy-v0      | a leader with Gaussian velocity noise and random wrist tremor                               |
+| drifter-v0    | a leader preferring a line ``offset_m`` to the side and turning ``yaw_lead`` early           |
+| fatigued-v0   | a leader whose speed and hand height decay with time constant ``tau_s``                     |
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from hrc_bench.control import command as C
+from hrc_bench.humans.base import PartnerContext
+from hrc_bench.scenario import ScenarioSpec
+
+
+def _to_action(u_wanted: np.ndarray, ctx: PartnerContext) -> np.ndarray:
+    return np.clip((u_wanted - ctx.u_base) / ctx.scale, -1.0, 1.0)
+
+
+def min_jerk(tau: float) -> float:
+    """Minimum-jerk position profile s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ for τ in [0, 1]; its slope is the speed shape."""
+    tau = min(1.0, max(0.0, tau))
+    return 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
+
+
+class _Model:
+    """Shared plumbing: a params dataclass, an id, reset with an rng. At most one level of inheritance."""
+
+    name = "model"
+    id = "model-v0"
+
+    def __init__(self, **params):
+        self.p = self.Params(**params)
+        self.params = asdict(self.p)
+        self.rng = np.random.default_rng(0)
+
+    def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
+        self.scenario, self.rng = scenario, rng
+
+
+class Leader(_Model):
+    name = "leader"
+    id = "leader-v0"
+
+    @dataclass
+    class Params:
+        speed_scale: float = 1.0  #: × nominal speed
+        ramp_s: float = 2.0       #: minimum-jerk ramp-up time [s]
+
+    def wanted(self, ctx: PartnerContext) -> np.ndarray:
+        u = ctx.u_base.copy()
+        # speed shape of a minimum-jerk start: the derivative of s, normalised to peak 1 → use s itself as a
+        # smooth 0→1 gain (monotone, zero slope at both ends)
+        gain = self.p.speed_scale * min_jerk(ctx.t / self.p.ramp_s if self.p.ramp_s > 0 else 1.0)
+        u[:3] *= gain
+        return u
+
+    def act(self, obs, ctx):
+        return _to_action(self.wanted(ctx), ctx)
+
+
+class Follower(_Model):
+    name = "follower"
+    id = "follower-v0"
+
+    @dataclass
+    class Params:
+        mass: float = 25.0        #: virtual mass [kg]
+        damping: float = 45.0     #: virtual damping [N·s/m]
+        yaw_damping: float = 12.0  #: rotational damping [N·m·s/rad]
+        deadband: float = 3.0     #: force deadband [N]
+
+    def reset(self, scenario, rng):
+        super().reset(scenario, rng)
+        self.v = np.zeros(3)
+
+    def admittance(self, ctx: PartnerContext) -> np.ndarray:
+        """Integrate m·v̇ + b·v = F over one policy period (exact for constant F). Returns (v_x, v_y, ω)."""
+        c, s = math.cos(ctx.heading), math.sin(ctx.heading)
+        f = ctx.hand_force.sum(axis=0)
+        fx, fy = c * f[0] + s * f[1], -s * f[0] + c * f[1]
+        fn = math.hypot(fx, fy)
+        scale = max(0.0, fn - self.p.deadband) / fn if fn > 1e-9 else 0.0
+        lat = ctx.hand_force[0] - ctx.hand_force[1]  # left minus right: a torque about the body
+        torque = 0.22 * (c * lat[0] + s * lat[1]) * -1.0
+        target = np.array([fx * scale / self.p.damping, fy * scale / self.p.damping, torque / self.p.yaw_damping])
+        decay = math.exp(-ctx.dt * self.p.damping / self.p.mass)
+        self.v = target + (self.v - target) * decay
+        return self.v
+
+    def act(self, obs, ctx):
+        u = ctx.u_base.copy()
+        u[:3] = self.admittance(ctx)
+        return _to_action(u, ctx)
+
+
+class RoleSwitch(_Model):
+    name = "role-switch"
+    id = "role-switch-v0"
+
+    @dataclass
+    class Params:
+        mean_switch_s: float = 8.0  #: mean time between switches [s]
+        start_as: str = "leader"
+
+    def reset(self, scenario, rng):
+        super().reset(scenario, rng)
+        self.leader, self.follower = Leader(), Follower()
+        self.leader.reset(scenario, rng)
+        self.follower.reset(scenario, rng)
+        self.role = self.p.start_as
+        self.next_switch = float(rng.exponential(self.p.mean_switch_s))
+        self.switches: list[tuple[float, str]] = []
+
+    def act(self, obs, ctx):
+        while ctx.t >= self.next_switch:
+            self.role = "follower" if self.role == "leader" else "leader"
+            self.switches.append((self.next_switch, self.role))
+            self.next_switch += float(self.rng.exponential(self.p.mean_switch_s))
+        return (self.leader if self.role == "leader" else self.follower).act(obs, ctx)
+
+
+class Hesitant(_Model):
+    name = "hesitant"
+    id = "hesitant-v0"
+
+    @dataclass
+    class Params:
+        go_s: tuple = (2.0, 5.0)    #: walking phase duration range [s]
+        stop_s: tuple = (1.0, 2.5)  #: pause duration range [s]
+
+    def reset(self, scenario, rng):
+        super().reset(scenario, rng)
+        self.leader = Leader()
+        self.leader.reset(scenario, rng)
+        self.moving, self.until = True, float(rng.uniform(*self.p.go_s))
+
+    def act(self, obs, ctx):
+        while ctx.t >= self.until:
+            self.moving = not self.moving
+            self.until += float(self.rng.uniform(*(self.p.go_s if self.moving else self.p.stop_s)))
+        u = self.leader.wanted(ctx)
+        if not self.moving:
+            u[:3] = 0.0
+        return _to_action(u, ctx)
+
+
+class Noisy(_Model):
+    name = "noisy"
+    id = "noisy-v0"
+
+    @dataclass
+    class Params:
+        vel_std: float = 0.08     #: velocity noise std [m/s] (and rad/s for yaw)
+        tremor_m: float = 0.015   #: wrist tremor std [m]
+
+    def act(self, obs, ctx):
+        u = Leader().wanted(ctx)
+        u[:3] += self.rng.normal(0.0, self.p.vel_std, 3)
+        u[5:11] += self.rng.normal(0.0, self.p.tremor_m, 6)
+        return _to_action(u, ctx)
+
+
+class Drifter(_Model):
+    name = "drifter"
+    id = "drifter-v0"
+
+    @dataclass
+    class Params:
+        offset_m: float = 0.25    #: preferred lateral offset of its own line [m] (left positive)
+        yaw_lead: float = 0.25    #: turns this much earlier than the plan [rad]
+        gain: float = 0.8         #: pull toward its line [1/s]
+
+    def act(self, obs, ctx):
+        u = Leader().wanted(ctx)
+        u[C.VY] += self.p.gain * self.p.offset_m
+        u[C.WZ] += math.copysign(min(abs(u[C.WZ]), self.p.yaw_lead), u[C.WZ]) if abs(u[C.WZ]) > 0.02 else 0.0
+        return _to_action(u, ctx)
+
+
+class Fatigued(_Model):
+    name = "fatigued"
+    id = "fatigued-v0"
+
+    @dataclass
+    class Params:
+        tau_s: float = 40.0        #: fatigue time constant [s]
+        min_speed: float = 0.5     #: speed fraction it decays to
+        hand_drop_m: float = 0.08  #: how far its hands sink when fully tired [m]
+
+    def act(self, obs, ctx):
+        u = Leader().wanted(ctx)
+        tired = 1.0 - math.exp(-ctx.t / self.p.tau_s)
+        u[:3] *= 1.0 - (1.0 - self.p.min_speed) * tired
+        u[C.LEFT.start + 2] -= self.p.hand_drop_m * tired
+        u[C.RIGHT.start + 2] -= self.p.hand_drop_m * tired
+        return _to_action(u, ctx)

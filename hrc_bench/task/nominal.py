@@ -1,0 +1,112 @@
+"""The nominal transport controller: u_base for each agent from the anchors (SPEC.md §3).
+
+1. The object's desired planar twist, by pure pursuit along the anchor path: aim at the point ``lookahead``
+   metres ahead of the object's closest point on the path, at ``speed`` [m/s] (slowing linearly within
+   ``slow_radius`` of the goal), and turn toward the heading interpolated from the anchors' yaw column.
+2. Each agent's base velocity is the velocity of its standing point in the rigid carrying formation
+   (v_obj + ω × r), plus a proportional pull back to its formation point (``k_form`` [1/s]), expressed in
+   its heading frame. Posture is the agent's nominal stance and the wrist offsets are zero.
+
+With a = 0 this is the robot-script baseline.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from hrc_bench.control import command as C
+from hrc_bench.task.observation import wrap
+
+
+@dataclass
+class NominalConfig:
+    """speed: cruise speed of the object [m/s]. lookahead: pursuit distance [m]. slow_radius: [m].
+    min_speed: [m/s]. k_yaw: heading gain [1/s]. max_yaw_rate: [rad/s]. k_form / k_form_yaw: formation
+    gains [1/s]."""
+
+    speed: float = 0.35
+    lookahead: float = 0.8
+    slow_radius: float = 1.0
+    min_speed: float = 0.06
+    k_yaw: float = 1.0
+    max_yaw_rate: float = 0.35
+    k_form: float = 1.0
+    k_form_yaw: float = 1.0
+
+    def to_dict(self):
+        return asdict(self)
+
+
+def closest_on_path(path: np.ndarray, p: np.ndarray) -> tuple[int, float, float]:
+    """Closest point of ``p`` (2,) on polyline ``path`` (N, 2): (segment index, fraction, distance [m])."""
+    best = (0, 0.0, float("inf"))
+    for i in range(len(path) - 1):
+        a, b = path[i], path[i + 1]
+        ab = b - a
+        L2 = float(ab @ ab)
+        t = 0.0 if L2 < 1e-12 else min(1.0, max(0.0, float((p - a) @ ab) / L2))
+        d = float(np.linalg.norm(a + t * ab - p))
+        if d < best[2]:
+            best = (i, t, d)
+    return best
+
+
+def _advance(path: np.ndarray, yaws: np.ndarray, i: int, t: float, dist: float):
+    """Walk ``dist`` metres along the path from (i, t); return the point, its yaw and the remaining length."""
+    pos = path[i] + t * (path[i + 1] - path[i])
+    while True:
+        seg_end = path[i + 1]
+        left = float(np.linalg.norm(seg_end - pos))
+        if dist <= left or i == len(path) - 2:
+            step = min(dist, left)
+            d = (seg_end - pos) / left if left > 1e-9 else np.zeros(2)
+            point = pos + d * step
+            seg_len = float(np.linalg.norm(path[i + 1] - path[i]))
+            frac = 1.0 if seg_len < 1e-9 else float(np.linalg.norm(point - path[i])) / seg_len
+            yaw = yaws[i] + frac * wrap(yaws[i + 1] - yaws[i])
+            return point, yaw
+        dist -= left
+        pos = seg_end
+        i += 1
+
+
+def remaining_length(path: np.ndarray, i: int, t: float) -> float:
+    pos = path[i] + t * (path[i + 1] - path[i])
+    rest = float(np.linalg.norm(path[i + 1] - pos))
+    return rest + float(np.sum(np.linalg.norm(np.diff(path[i + 1:], axis=0), axis=1)))
+
+
+def object_twist(obj_xy: np.ndarray, obj_yaw: float, path: np.ndarray, yaws: np.ndarray,
+                 cfg: NominalConfig) -> tuple[np.ndarray, float]:
+    """Desired object velocity (2,) world [m/s] and yaw rate [rad/s]. path (N, 2), yaws (N,) along it."""
+    i, t, _ = closest_on_path(path, obj_xy)
+    target, yaw_t = _advance(path, yaws, i, t, cfg.lookahead)
+    rest = remaining_length(path, i, t)
+    d = target - obj_xy
+    n = float(np.linalg.norm(d))
+    speed = max(cfg.min_speed, cfg.speed * min(1.0, rest / cfg.slow_radius))
+    if rest < 0.05 and n < 0.05:
+        speed = 0.0
+    v = d / n * min(speed, n / 0.5) if n > 1e-6 else np.zeros(2)
+    w = float(np.clip(cfg.k_yaw * wrap(yaw_t - obj_yaw), -cfg.max_yaw_rate, cfg.max_yaw_rate))
+    return v, w
+
+
+def agent_command(base_xy: np.ndarray, yaw: float, obj_xy: np.ndarray, obj_yaw: float, placement,
+                  v_obj: np.ndarray, w_obj: float, posture: tuple[float, float], cfg: NominalConfig) -> np.ndarray:
+    """u_base (11,) for one agent holding the object at ``placement`` (object frame)."""
+    c, s = math.cos(obj_yaw), math.sin(obj_yaw)
+    r_des = np.array([c * placement.base[0] - s * placement.base[1], s * placement.base[0] + c * placement.base[1]])
+    p_des = obj_xy + r_des
+    r = base_xy - obj_xy
+    v = v_obj + w_obj * np.array([-r[1], r[0]]) + cfg.k_form * (p_des - base_xy)
+    w = w_obj + cfg.k_form_yaw * wrap(obj_yaw + placement.yaw - yaw)
+    ch, sh = math.cos(yaw), math.sin(yaw)
+    u = C.zeros()
+    u[C.VX] = ch * v[0] + sh * v[1]
+    u[C.VY] = -sh * v[0] + ch * v[1]
+    u[C.WZ] = w
+    u[C.HCOM], u[C.PITCH] = posture
+    return u

@@ -1,0 +1,18 @@
+"""A third-person camera for ``render_mode="rgb_array"`` (headless: PyBullet's TinyRenderer)."""
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+
+
+def third_person(core, distance: float = 5.5, yaw_deg: float = -50.0, pitch_deg: float = -48.0) -> np.ndarray:
+    """(H, W, 3) uint8 frame looking at the object from behind-left and above."""
+    w, h = core.cfg.render_size
+    c = core.scene.client
+    pos, _ = p.getBasePositionAndOrientation(core.obj.body, physicsClientId=c)
+    view = p.computeViewMatrixFromYawPitchRoll([pos[0], pos[1], 0.5], distance, yaw_deg, pitch_deg, 0, 2,
+                                               physicsClientId=c)
+    proj = p.computeProjectionMatrixFOV(55, w / h, 0.1, 30, physicsClientId=c)
+    _, _, rgba, _, _ = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0,
+                                        lightDirection=[1, 1, 2], physicsClientId=c)
+    return np.asarray(rgba, np.uint8).reshape(h, w, 4)[:, :, :3].copy()

@@ -1,0 +1,171 @@
+"""The human partner's body and its simple controller.
+
+Anthropometry (an adult of 1.75 m and 75 kg; segment ratios of stature after Drillis & Contini, as
+tabulated in D. A. Winter, *Biomechanics and Motor Control of Human Movement*, 4th ed., Fig. 4.1):
+
+| quantity                  | ratio of H | value  |
+|---------------------------|-----------:|-------:|
+| stature H                 | 1          | 1.75 m |
+| mass                      |            | 75 kg  |
+| CoM height (standing)     | 0.555      | 0.97 m |
+| shoulder height           | 0.818      | 1.43 m |
+| shoulder breadth          | 0.259      | 0.45 m |
+| arm, shoulder to grip     | 0.36       | 0.63 m |
+| trunk radius (collision)  |            | 0.20 m |
+
+The body is one capsule (collision and mass) carried by a bounded-force constraint, like the G1's
+level-1 locomotion; the hands are the two grasp constraints, whose pivots move with the command. It takes
+the same 11-value command as the G1 (control/command.py): base velocity in its heading frame with a
+first-order lag and saturation, CoM height (a crouch lowers the shoulders and hands), torso pitch (leans
+the shoulders forward), and wrist offsets, clipped to the arm's reach.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pybullet as p
+
+from hrc_bench.control import command as C
+from hrc_bench.world.scene import HUMAN, quat_yaw, set_group
+
+STATURE, MASS, COM_HEIGHT = 1.75, 75.0, 0.97
+SHOULDER_HEIGHT, SHOULDER_HALF, ARM_REACH, TRUNK_RADIUS = 1.43, 0.225, 0.63, 0.20
+
+
+@dataclass
+class HumanConfig:
+    """Human body and controller parameters (units in brackets).
+
+    v_min/v_max: command saturation (lower, upper) for [v_x, v_y, ω] [m/s, m/s, rad/s] — comfortable
+    walking, side-stepping and turning while carrying. tau: first-order velocity lag [s]. base_force: the
+    bounded force of the base constraint [N] (how hard the object can push the person around).
+    com_range / pitch_range: [m] / [rad] command bounds. grasp_force: hand constraint bound [N]; a grasp
+    breaks above break_force [N] held for break_time [s] (a drop).
+    """
+
+    v_min: tuple = (-0.6, -0.4, -1.2)
+    v_max: tuple = (1.2, 0.4, 1.2)
+    tau: float = 0.30
+    base_force: float = 800.0
+    com_range: tuple = (0.80, 1.00)
+    pitch_range: tuple = (-0.1, 0.5)
+    grasp_force: float = 400.0
+    break_force: float = 250.0
+    break_time: float = 0.25
+    drift_limit: float = 0.15  # [m] reference pulled back toward the measured base beyond this
+
+    def to_dict(self):
+        return asdict(self)
+
+
+@dataclass
+class HumanState:
+    base_xy: np.ndarray
+    base_vel_xy: np.ndarray
+    yaw: float
+    com_height: float
+    torso_pitch: float
+    wrists: np.ndarray  # (2, 3) world hand points [m]
+
+
+class HumanBody:
+    def __init__(self, client: int, cfg: HumanConfig | None = None):
+        self.client, self.cfg = client, cfg or HumanConfig()
+        half_len = (STATURE - 2 * TRUNK_RADIUS) / 2
+        col = p.createCollisionShape(p.GEOM_CAPSULE, radius=TRUNK_RADIUS, height=2 * half_len, physicsClientId=client)
+        vis = p.createVisualShape(p.GEOM_CAPSULE, radius=TRUNK_RADIUS * 0.9, length=2 * half_len,
+                                  rgbaColor=[0.25, 0.55, 0.35, 1], physicsClientId=client)
+        self._z0 = STATURE / 2
+        self.body = p.createMultiBody(MASS, col, vis, basePosition=[0, 0, self._z0], physicsClientId=client)
+        p.changeDynamics(self.body, -1, linearDamping=0, angularDamping=0, physicsClientId=client)
+        set_group(client, self.body, HUMAN)
+        self.cid = p.createConstraint(self.body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                                      [0, 0, self._z0], physicsClientId=client)
+        p.changeConstraint(self.cid, maxForce=self.cfg.base_force, physicsClientId=client)
+        self.grasps = []
+        self.hand_base = np.zeros((2, 3))
+
+    # --- episode -------------------------------------------------------------------------------
+    def reset(self, base: tuple[float, float, float], hands_heading: np.ndarray) -> None:
+        """Stand at base (x, y, yaw) with hands at ``hands_heading`` (2, 3): heading frame, z from the floor."""
+        x, y, yaw = base
+        self.ref = np.array([x, y, yaw], float)
+        self.vel = np.zeros(3)
+        self.u = C.zeros()
+        self.com, self.pitch = COM_HEIGHT, 0.0
+        self.u[C.HCOM] = COM_HEIGHT
+        self.hand_base = np.array(hands_heading, float)
+        self._apply(reset=True)
+
+    def nominal_posture(self) -> tuple[float, float]:
+        return COM_HEIGHT, 0.0
+
+    def command_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        lo = np.r_[self.cfg.v_min, self.cfg.com_range[0], self.cfg.pitch_range[0], [-0.25] * 6]
+        hi = np.r_[self.cfg.v_max, self.cfg.com_range[1], self.cfg.pitch_range[1], [0.25] * 6]
+        return lo, hi
+
+    def set_command(self, u: np.ndarray) -> None:
+        lo, hi = self.command_limits()
+        self.u = np.clip(u, lo, hi)
+
+    # --- control ---------------------------------------------------------------------------------
+    def pre_step(self, dt: float) -> None:
+        """Advance the lag and the reference by one physics step and move the constraints."""
+        a = dt / (self.cfg.tau + dt)
+        self.vel += a * (self.u[:3] - self.vel)
+        self.com += a * (self.u[C.HCOM] - self.com)
+        self.pitch += a * (self.u[C.PITCH] - self.pitch)
+        c, s = math.cos(self.ref[2]), math.sin(self.ref[2])
+        self.ref[0] += (c * self.vel[0] - s * self.vel[1]) * dt
+        self.ref[1] += (s * self.vel[0] + c * self.vel[1]) * dt
+        self.ref[2] += self.vel[2] * dt
+        self._apply()
+
+    def _hand_points(self) -> np.ndarray:
+        """(2, 3) hand points in the body (CoM) frame, clipped to the arm's reach from each shoulder."""
+        drop = self.com - COM_HEIGHT
+        lean = math.sin(self.pitch) * (SHOULDER_HEIGHT - COM_HEIGHT)
+        out = np.empty((2, 3))
+        for i, (dp, side) in enumerate(((self.u[C.LEFT], 1.0), (self.u[C.RIGHT], -1.0))):
+            target = self.hand_base[i] + dp + np.array([lean, 0.0, drop])
+            shoulder = np.array([lean, side * SHOULDER_HALF, SHOULDER_HEIGHT + drop])
+            d = target - shoulder
+            n = np.linalg.norm(d)
+            if n > ARM_REACH:
+                target = shoulder + d * (ARM_REACH / n)
+            out[i] = target - np.array([0.0, 0.0, self._z0 + drop])
+        return out
+
+    def _apply(self, reset: bool = False) -> None:
+        x, y, yaw = self.ref
+        drop = self.com - COM_HEIGHT
+        pos = [x, y, self._z0 + drop]
+        orn = p.getQuaternionFromEuler([0, 0, yaw])
+        if reset:
+            p.resetBasePositionAndOrientation(self.body, pos, orn, physicsClientId=self.client)
+            p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+        p.changeConstraint(self.cid, pos, orn, maxForce=self.cfg.base_force, physicsClientId=self.client)
+        if self.grasps:
+            for g, h in zip(self.grasps, self._hand_points()):
+                g.move_pivot(h)
+        # pull the reference back if the body is held off it (the object or a wall pushes back)
+        bpos, _ = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        err = np.array(bpos[:2]) - self.ref[:2]
+        n = float(np.linalg.norm(err))
+        if n > self.cfg.drift_limit:
+            self.ref[:2] += err * (1 - self.cfg.drift_limit / n)
+
+    def hand_world(self) -> np.ndarray:
+        """(2, 3) where the hands are commanded to be, world frame [m]."""
+        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return np.array(pos) + self._hand_points() @ rot.T
+
+    def state(self) -> HumanState:
+        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        vel, _ = p.getBaseVelocity(self.body, physicsClientId=self.client)
+        return HumanState(np.array(pos[:2]), np.array(vel[:2]), quat_yaw(orn), self.com, self.pitch,
+                          self.hand_world())
