@@ -1,0 +1,59 @@
+"""Command shaper: turns the 2 Hz step changes of u (11,) into smooth references at the WBC rate.
+
+Each channel is a second-order rate/acceleration-limited follower (time-optimal "bang-bang" approach to
+the target): its rate never exceeds `rate[i]`, its rate changes by at most `accel[i]·dt` per tick, and it
+decelerates in time to stop on the target without overshoot. The limits (docs/CONTROLLER.md §Shaper)
+are chosen so that a full-range step settles within one 0.5 s policy period for the posture and wrists,
+well inside the G1's joint velocity limits (20–37 rad/s).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import command as C
+
+#: default rate limits |du/dt| per channel [unit/s]: vx, vy (m/s²), ω (rad/s²), H_com (m/s),
+#: pitch (rad/s), wrists (m/s)
+DEFAULT_RATE = np.array([1.0, 0.8, 2.0, 0.3, 0.8] + [0.6] * 6)
+#: default acceleration limits |d²u/dt²| per channel [unit/s²]
+DEFAULT_ACCEL = np.array([4.0, 4.0, 8.0, 2.0, 4.0] + [4.0] * 6)
+
+
+class CommandShaper:
+    """Rate- and acceleration-limited tracking of the latest command, per channel.
+
+    target: the saturated command (11,); value / rate: the shaped reference and its derivative (11,).
+    """
+
+    def __init__(self, rate=DEFAULT_RATE, accel=DEFAULT_ACCEL, lower=None, upper=None):
+        self.rate = np.asarray(rate, float).copy()
+        self.accel = np.asarray(accel, float).copy()
+        self.lower = np.full(C.DIM, -np.inf) if lower is None else np.asarray(lower, float)
+        self.upper = np.full(C.DIM, np.inf) if upper is None else np.asarray(upper, float)
+        self.value = np.zeros(C.DIM)
+        self.velocity = np.zeros(C.DIM)
+        self.target = np.zeros(C.DIM)
+
+    def reset(self, u: np.ndarray) -> None:
+        self.value[:] = np.clip(u, self.lower, self.upper)
+        self.target[:] = self.value
+        self.velocity[:] = 0.0
+
+    def set_target(self, u: np.ndarray) -> None:
+        """u (11,): the new command; saturated to [lower, upper]."""
+        self.target[:] = np.clip(u, self.lower, self.upper)
+
+    def step(self, dt: float) -> np.ndarray:
+        """Advance by dt [s]; returns the shaped reference (11,) (a view, do not keep)."""
+        e = self.target - self.value
+        # largest speed from which we can still stop at the target: v² = 2 a |e| (one tick of slack)
+        vstop = np.sqrt(2.0 * self.accel * np.abs(e)) - self.accel * dt
+        vdes = np.sign(e) * np.minimum(self.rate, np.maximum(vstop, 0.0))
+        # close enough to land exactly this tick
+        land = np.abs(e) <= np.abs(vdes) * dt + 1e-12
+        vdes = np.where(land, e / dt, vdes)
+        dv = np.clip(vdes - self.velocity, -self.accel * dt, self.accel * dt)
+        self.velocity += dv
+        self.velocity = np.where(land & (np.abs(self.velocity - e / dt) <= self.accel * dt + 1e-12), e / dt, self.velocity)
+        self.value += self.velocity * dt
+        return self.value

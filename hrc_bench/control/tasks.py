@@ -1,0 +1,227 @@
+"""Whole-body IK tasks (mink/Pink style): each task has an error e(q) and its Jacobian J(q) = ∂e/∂q · (in the
+tangent space, so that ė = J v for the Pinocchio velocity v, nv = 35), and contributes a weighted
+least-squares objective
+
+    ½‖W^½ (J v + k e / dt − v_ff)‖²   →   H = Jᵀ W J,   c = Jᵀ W (k e / dt − v_ff)
+
+to the QP over v (k ∈ (0, 1] is the fraction of the error removed per tick, v_ff a feed-forward error rate).
+
+All tasks read a shared `Kinematics` snapshot so that one forward-kinematics pass serves every task.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class Kinematics:
+    """Forward kinematics, frame Jacobians (LOCAL_WORLD_ALIGNED) and CoM of one configuration q (nq,)."""
+
+    def __init__(self, model: pin.Model, data: pin.Data | None = None):
+        self.model = model
+        self.data = data if data is not None else model.createData()
+        self.q = pin.neutral(model)
+        self._jac: dict[int, np.ndarray] = {}
+
+    def update(self, q: np.ndarray) -> "Kinematics":
+        self.q = q
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        self.Jcom = pin.jacobianCenterOfMass(self.model, self.data, False)
+        self.com = self.data.com[0]
+        self._jac.clear()
+        return self
+
+    def placement(self, fid: int) -> pin.SE3:
+        return self.data.oMf[fid]
+
+    def frame_jacobian(self, fid: int) -> np.ndarray:
+        """(6, nv) [linear; angular] Jacobian of frame fid, world-aligned at the frame origin; cached per update."""
+        J = self._jac.get(fid)
+        if J is None:
+            J = pin.getFrameJacobian(self.model, self.data, fid, LWA)
+            self._jac[fid] = J
+        return J
+
+
+class Task:
+    """Base class: subclasses set `dim` and implement `error` and `jacobian`."""
+
+    dim: int = 0
+
+    def __init__(self, weight, gain: float = 1.0):
+        self.weight = np.broadcast_to(np.asarray(weight, float), (self.dim,)).copy()  # (dim,) [1/unit²]
+        self.gain = float(gain)  # k: share of the error corrected per tick, (0, 1]
+        self.feedforward = np.zeros(self.dim)  # v_ff: desired ė besides the correction [unit/s]
+
+    def error(self, kin: Kinematics) -> np.ndarray:  # (dim,)
+        raise NotImplementedError
+
+    def jacobian(self, kin: Kinematics) -> np.ndarray:  # (dim, nv)
+        raise NotImplementedError
+
+    def objective(self, kin: Kinematics, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(H (nv, nv), c (nv,)) of ½‖W^½(J v + k e/dt − v_ff)‖², dt: [s] the tick period."""
+        J = self.jacobian(kin)
+        r = self.gain * self.error(kin) / dt - self.feedforward
+        WJ = J * self.weight[:, None]
+        return J.T @ WJ, WJ.T @ r
+
+
+class FrameTask(Task):
+    """6-D pose of a frame in the world: e = [p − p*, log3(R R*ᵀ)] (world axes)."""
+
+    dim = 6
+
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+        super().__init__(weight, gain)
+        self.fid = model.getFrameId(frame)
+        self.target = pin.SE3.Identity()
+
+    def error(self, kin):
+        M = kin.placement(self.fid)
+        E = M.rotation @ self.target.rotation.T
+        return np.concatenate([M.translation - self.target.translation, pin.log3(E)])
+
+    def jacobian(self, kin):
+        M = kin.placement(self.fid)
+        E = M.rotation @ self.target.rotation.T
+        J = kin.frame_jacobian(self.fid)
+        out = np.empty_like(J)
+        out[:3] = J[:3]
+        out[3:] = (pin.Jlog3(E) @ E.T) @ J[3:]
+        return out
+
+
+class PositionTask(Task):
+    """3-D position of a frame origin in the world: e = p − p*."""
+
+    dim = 3
+
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+        super().__init__(weight, gain)
+        self.fid = model.getFrameId(frame)
+        self.target = np.zeros(3)
+
+    def error(self, kin):
+        return kin.placement(self.fid).translation - self.target
+
+    def jacobian(self, kin):
+        return kin.frame_jacobian(self.fid)[:3]
+
+
+class PlanarBaseTask(Task):
+    """Planar pose of a frame: e = [x − x*, y − y*, wrap(yaw − yaw*)], yaw = atan2(R₁₀, R₀₀)."""
+
+    dim = 3
+
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+        super().__init__(weight, gain)
+        self.fid = model.getFrameId(frame)
+        self.target = np.zeros(3)  # (x [m], y [m], yaw [rad]) world
+
+    def error(self, kin):
+        M = kin.placement(self.fid)
+        R = M.rotation
+        yaw = np.arctan2(R[1, 0], R[0, 0])
+        dyaw = (yaw - self.target[2] + np.pi) % (2 * np.pi) - np.pi
+        return np.array([M.translation[0] - self.target[0], M.translation[1] - self.target[1], dyaw])
+
+    def jacobian(self, kin):
+        R = kin.placement(self.fid).rotation
+        J = kin.frame_jacobian(self.fid)
+        n = R[0, 0] ** 2 + R[1, 0] ** 2
+        # d yaw = ω_z − (R00 R20 ω_x + R10 R20 ω_y) / n   (from Ṙ = [ω]× R)
+        a = np.array([-R[0, 0] * R[2, 0] / n, -R[1, 0] * R[2, 0] / n, 1.0])
+        out = np.empty((3, J.shape[1]))
+        out[:2] = J[:2]
+        out[2] = a @ J[3:]
+        return out
+
+
+class UprightTask(Task):
+    """Roll/pitch of a frame kept level: e = [R₂₀, R₂₁] (z-components of its x and y axes), target 0."""
+
+    dim = 2
+
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+        super().__init__(weight, gain)
+        self.fid = model.getFrameId(frame)
+
+    def error(self, kin):
+        R = kin.placement(self.fid).rotation
+        return np.array([R[2, 0], R[2, 1]])
+
+    def jacobian(self, kin):
+        R = kin.placement(self.fid).rotation
+        Jw = kin.frame_jacobian(self.fid)[3:]
+        # d R2j = (ω × R[:, j])_z = ω_x R1j − ω_y R0j
+        A = np.array([[R[1, 0], -R[0, 0], 0.0], [R[1, 1], -R[0, 1], 0.0]])
+        return A @ Jw
+
+
+class PitchTask(Task):
+    """Forward pitch of a frame (torso): α = −asin(R₂₀) (ZYX Euler pitch, forward lean positive); e = α − α*."""
+
+    dim = 1
+
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+        super().__init__(weight, gain)
+        self.fid = model.getFrameId(frame)
+        self.target = 0.0  # [rad]
+
+    @staticmethod
+    def pitch_of(R: np.ndarray) -> float:
+        return float(-np.arcsin(np.clip(R[2, 0], -1.0, 1.0)))
+
+    def error(self, kin):
+        return np.array([self.pitch_of(kin.placement(self.fid).rotation) - self.target])
+
+    def jacobian(self, kin):
+        R = kin.placement(self.fid).rotation
+        Jw = kin.frame_jacobian(self.fid)[3:]
+        s = -1.0 / np.sqrt(max(1.0 - R[2, 0] ** 2, 1e-9))
+        return (s * np.array([R[1, 0], -R[0, 0], 0.0]) @ Jw)[None, :]
+
+
+class ComHeightTask(Task):
+    """Height of the centre of mass above the floor (z = 0): e = c_z − H*."""
+
+    dim = 1
+
+    def __init__(self, weight, gain: float = 1.0):
+        super().__init__(weight, gain)
+        self.target = 0.0  # [m]
+
+    def error(self, kin):
+        return np.array([kin.com[2] - self.target])
+
+    def jacobian(self, kin):
+        return kin.Jcom[2:3]
+
+
+class PostureTask(Task):
+    """Joint posture regularisation: e = q[7:] − q*, J = [0 | I] (the floating base is left free)."""
+
+    def __init__(self, model: pin.Model, weight, gain: float = 1.0):
+        self.dim = model.nv - 6
+        super().__init__(weight, gain)
+        self.target = np.zeros(self.dim)
+        self._J = np.zeros((self.dim, model.nv))
+        self._J[:, 6:] = np.eye(self.dim)
+
+    def error(self, kin):
+        return kin.q[7:] - self.target
+
+    def jacobian(self, kin):
+        return self._J
+
+    def objective(self, kin, dt):  # diagonal: skip the dense products
+        nv = self._J.shape[1]
+        H = np.zeros((nv, nv))
+        H[6:, 6:] = np.diag(self.weight)
+        c = np.zeros(nv)
+        c[6:] = self.weight * (self.gain * self.error(kin) / dt - self.feedforward)
+        return H, c

@@ -1,0 +1,275 @@
+"""The G1 whole-body controller (model side, no simulator): command shaper → locomotion model →
+whole-body differential-IK QP (Pinocchio + OSQP) → reference configuration q_ref at the WBC rate.
+
+The QP's variable is the full floating-base velocity v (nv = 35) of the Pinocchio model; each tick
+
+    q_ref ← pin.integrate(q_ref, v · dt)
+
+and the simulator side (`hrc_bench.world.g1.G1Robot`) tracks q_ref: the base through a bounded-force
+constraint, the 29 joints through position motors. All numbers are documented in docs/CONTROLLER.md.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ControllerError, SolverFailure
+from . import command as C
+from .balance import BalanceMonitor, convex_hull, margin, sole_polygon, zmp
+from .g1_model import FEET, HANDS, PELVIS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
+from .limits import JointPositionLimit, JointVelocityLimit
+from .locomotion import GaitConfig, KinematicGait, rot2
+from .qp import OSQPSettings, QPSolver, build_qp
+from .shaper import DEFAULT_ACCEL, DEFAULT_RATE, CommandShaper
+from .tasks import (ComHeightTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask, PositionTask,
+                    PostureTask, UprightTask)
+
+
+@dataclass
+class WBCConfig:
+    """Every rate, gain and limit of the G1 controller (docs/CONTROLLER.md gives the sources)."""
+
+    wbc_rate: float = 120.0  #: whole-body QP rate f_high [Hz]; a divisor of the physics rate works best
+    # --- task weights [1/unit²] and per-tick gains k (share of the error removed per tick) ---
+    w_foot: tuple = (1000.0, 1000.0, 1000.0, 300.0, 300.0, 300.0)  #: stance/swing foot pose (pos, rot)
+    w_base: tuple = (100.0, 100.0, 100.0)  #: pelvis x, y, yaw
+    w_upright: float = 10.0  #: pelvis roll/pitch level
+    w_pitch: float = 50.0  #: torso pitch
+    w_com: float = 200.0  #: CoM height
+    w_wrist: float = 50.0  #: each wrist position
+    w_posture: float = 0.05  #: joint posture regularisation
+    damping: float = 1e-4  #: Tikhonov ½λ‖v‖²
+    gain: float = 0.5  #: task gain k for every task but posture
+    gain_posture: float = 0.1  #: posture task gain
+    # --- hard limits ---
+    joint_velocity_scale: float = 0.5  #: share of the URDF joint velocity limits (20–37 rad/s) allowed
+    joint_position_gain: float = 0.95  #: approach rate to joint position limits (mink's default)
+    joint_position_margin: float = 0.01  #: keep-out margin inside the URDF range [rad]
+    # --- command shaper and ranges (after saturation) ---
+    shaper_rate: tuple = tuple(DEFAULT_RATE)  #: |du/dt| per channel
+    shaper_accel: tuple = tuple(DEFAULT_ACCEL)  #: |d²u/dt²| per channel
+    com_range: tuple = (-0.15, 0.02)  #: H_com bounds relative to the reset stance [m]
+    pitch_range: tuple = (-0.1, 0.4)  #: torso pitch bounds [rad]
+    wrist_range: float = 0.25  #: |Δp| per axis [m]
+    gait: GaitConfig = field(default_factory=GaitConfig)  #: level-1 locomotion
+    # --- simulator side (G1Robot) ---
+    base_max_force: float = 600.0  #: bounded force of the base constraint [N] (≈ 1.8 × body weight)
+    base_max_drift: float = 0.10  #: measured–reference base distance beyond which the reference is pulled back [m]
+    motor_position_gain: float = 0.3  #: PyBullet POSITION_CONTROL positionGain (implicit PD, dimensionless)
+    motor_velocity_gain: float = 1.0  #: PyBullet POSITION_CONTROL velocityGain
+    motor_force_scale: float = 1.0  #: share of the URDF effort limits (5–139 N·m) the motors may use
+    # --- balance ---
+    balance_grace: float = 0.2  #: margin < 0 for longer than this [s] is "balance lost"
+    support: str = "feet_hull"  #: "feet_hull" (both soles, level 1) or "stance" (stance soles only)
+    osqp: OSQPSettings = field(default_factory=OSQPSettings)
+
+
+@dataclass
+class MeasuredState:
+    """Quantities of one configuration (world frame)."""
+
+    com: np.ndarray  # (3,)
+    torso_pitch: float
+    wrists: np.ndarray  # (2, 3)
+    feet: np.ndarray  # (2, 3) ankle_roll_link positions
+    feet_yaw: np.ndarray  # (2,)
+    base: np.ndarray  # (3,) pelvis x, y, yaw
+
+
+class G1WholeBodyController:
+    """Command → q_ref for the G1. Call `reset`, then `set_command` (2 Hz) and `tick` (WBC rate)."""
+
+    def __init__(self, cfg: WBCConfig | None = None):
+        self.cfg = cfg = cfg or WBCConfig()
+        self.model, data = build_model()
+        self.mass = float(pin.computeTotalMass(self.model))
+        self.kin = Kinematics(self.model, data)
+        self.kin_meas = Kinematics(self.model)
+        m = self.model
+        self.foot_tasks = [FrameTask(m, f, cfg.w_foot, cfg.gain) for f in FEET]
+        self.base_task = PlanarBaseTask(m, PELVIS, cfg.w_base, cfg.gain)
+        self.upright_task = UprightTask(m, PELVIS, cfg.w_upright, cfg.gain)
+        self.pitch_task = PitchTask(m, TORSO, cfg.w_pitch, cfg.gain)
+        self.com_task = ComHeightTask(cfg.w_com, cfg.gain)
+        self.wrist_tasks = [PositionTask(m, h, cfg.w_wrist, cfg.gain) for h in HANDS]
+        self.posture_task = PostureTask(m, cfg.w_posture, cfg.gain_posture)
+        self.tasks = [*self.foot_tasks, self.base_task, self.upright_task, self.pitch_task, self.com_task,
+                      *self.wrist_tasks, self.posture_task]
+        self.limits = [JointPositionLimit(m, cfg.joint_position_gain, cfg.joint_position_margin),
+                       JointVelocityLimit(m, cfg.joint_velocity_scale)]
+        self.solver = QPSolver(cfg.osqp)
+        self.problem = None
+        self.shaper = CommandShaper(cfg.shaper_rate, cfg.shaper_accel)
+        self.loco = KinematicGait(cfg.gait)
+        self.monitor = BalanceMonitor(cfg.balance_grace)
+        self.dt = 1.0 / cfg.wbc_rate
+        self.q_nominal = np.concatenate([[0, 0, 0.8, 0, 0, 0, 1], nominal_joints(m)])
+        self.posture_task.target[:] = self.q_nominal[7:]
+        self.qp_failures = 0
+        self.q_ref = self.q_nominal.copy()
+        self.v_ref = np.zeros(m.nv)
+        self._fids = {n: m.getFrameId(n) for n in (*FEET, *HANDS, PELVIS, TORSO)}
+        self._stand_on_floor(self.q_nominal)
+        self.default_wrists = self._heading_wrists(self.q_nominal)
+
+    # ------------------------------------------------------------------ set-up
+    def _stand_on_floor(self, q):
+        """Shift q's base height so that the feet's soles touch z = 0."""
+        self.kin.update(q)
+        q[2] += SOLE_HEIGHT - self.kin.placement(self._fids[FEET[0]]).translation[2]
+
+    def _heading_wrists(self, q) -> np.ndarray:
+        """(2, 3) hand positions of configuration q in its pelvis heading frame."""
+        s = self.measure(q)
+        R = rot2(s.base[2])
+        out = s.wrists.copy()
+        out[:, :2] = (s.wrists[:, :2] - s.base[:2]) @ R
+        return out
+
+    def reset(self, base=(0.0, 0.0, 0.0), wrist_targets: np.ndarray | None = None) -> np.ndarray:
+        """Stand at base (x, y, yaw) with the hands at wrist_targets (2, 3) [m] in the heading frame
+        (None: the nominal arm pose). Returns q_ref (nq,). Raises ControllerError if unreachable."""
+        x, y, yaw = map(float, base)
+        q = self.q_nominal.copy()
+        q[:2] = x, y
+        q[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0, 0, yaw)).coeffs()
+        self._stand_on_floor(q)
+        s = self.measure(q)
+        R = rot2(yaw)
+        offsets = (s.feet[:, :2] - np.array([x, y])) @ R
+        self.wrist_base = self.default_wrists.copy() if wrist_targets is None else np.array(wrist_targets, float).reshape(2, 3)
+        u = C.zeros()
+        u[C.HCOM], u[C.PITCH] = s.com[2], s.torso_pitch
+        self.q_ref = q
+        self.loco.reset(np.array([x, y, yaw]), offsets, SOLE_HEIGHT)
+        self.shaper.reset(u)
+        self.qp_failures = 0
+        # IK: hold feet, base and posture, bring the hands to their targets (converges in ~60 ticks)
+        self.com_task.weight[:] = 0.0  # let the CoM height settle where the arms put it
+        for _ in range(200):
+            self.shaper.target[C.HCOM] = self.shaper.value[C.HCOM] = self.measure(self.q_ref).com[2]
+            self._solve_tick(self.dt, advance=False)
+        self.com_task.weight[:] = self.cfg.w_com
+        s = self.measure(self.q_ref)
+        err = np.abs(s.wrists - self.wrist_world(np.zeros(6))).max()
+        if err > 0.02:
+            raise ControllerError(f"wrist targets {self.wrist_base.tolist()} unreachable (residual {err:.3f} m); "
+                                  f"the nominal pose is {self.default_wrists.round(3).tolist()}")
+        self.nominal = (float(s.com[2]), float(s.torso_pitch))
+        u[C.HCOM], u[C.PITCH] = self.nominal
+        lo, hi = self.command_limits()
+        self.shaper.lower, self.shaper.upper = lo, hi
+        self.shaper.reset(u)
+        self.v_ref[:] = 0.0
+        self.qp_failures = 0
+        self.monitor.reset()
+        return self.q_ref
+
+    def command_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """(11,), (11,) lower/upper bounds of u after saturation (physical units, control/command.py)."""
+        g = self.cfg.gait
+        h0 = getattr(self, "nominal", (self.measure(self.q_nominal).com[2], 0.0))[0]
+        lo = np.array([g.v_min[0], g.v_min[1], g.v_min[2], h0 + self.cfg.com_range[0], self.cfg.pitch_range[0]]
+                      + [-self.cfg.wrist_range] * 6)
+        hi = np.array([g.v_max[0], g.v_max[1], g.v_max[2], h0 + self.cfg.com_range[1], self.cfg.pitch_range[1]]
+                      + [self.cfg.wrist_range] * 6)
+        return lo, hi
+
+    def set_command(self, u: np.ndarray) -> None:
+        """u (11,) physical command (control/command.py); saturated to `command_limits()`."""
+        u = np.asarray(u, float)
+        if u.shape != (C.DIM,) or not np.isfinite(u).all():
+            from ..errors import ActionError
+            raise ActionError(f"command must be a finite ({C.DIM},) array, got shape {u.shape}")
+        self.shaper.set_target(u)
+
+    # ------------------------------------------------------------------ the tick
+    def wrist_world(self, dp: np.ndarray, base=None) -> np.ndarray:
+        """(2, 3) world hand targets for offsets dp (6,) from the wrist base pose, heading frame of `base`."""
+        b = self.loco.base if base is None else base
+        local = self.wrist_base + np.asarray(dp).reshape(2, 3)
+        out = local.copy()
+        out[:, :2] = b[:2] + local[:, :2] @ rot2(b[2]).T
+        return out
+
+    def _set_targets(self, u, du, ref):
+        for t, f in zip(self.foot_tasks, ref.feet):
+            t.target = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, f.yaw), f.pos)
+            t.feedforward[:3] = f.vel
+        self.base_task.target[:] = ref.base
+        self.base_task.feedforward[:] = ref.base_vel
+        self.com_task.target = u[C.HCOM]
+        self.com_task.feedforward[0] = du[C.HCOM]
+        self.pitch_task.target = u[C.PITCH]
+        self.pitch_task.feedforward[0] = du[C.PITCH]
+        targets = self.wrist_world(u[5:11], ref.base)
+        Rb = rot2(ref.base[2])
+        for k, t in enumerate(self.wrist_tasks):
+            t.target[:] = targets[k]
+            r = targets[k, :2] - ref.base[:2]
+            ff = np.empty(3)
+            ff[:2] = ref.base_vel[:2] + ref.base_vel[2] * np.array([-r[1], r[0]]) + Rb @ du[5 + 3 * k:7 + 3 * k]
+            ff[2] = du[7 + 3 * k]
+            t.feedforward[:] = ff
+
+    def _solve_tick(self, dt, advance=True):
+        if advance:
+            u = self.shaper.step(dt)
+            ref = self.loco.step(u[:3], dt)
+        else:
+            u = self.shaper.value
+            ref = self.loco.ref()
+        self._set_targets(u, self.shaper.velocity if advance else np.zeros(C.DIM), ref)
+        self.kin.update(self.q_ref)
+        self.problem = build_qp(self.tasks, self.limits, self.kin, dt, self.cfg.damping, self.problem)
+        try:
+            v = self.solver.solve(self.problem)
+        except SolverFailure:
+            # safe fallback: hold q_ref, stop the base reference (the next tick starts from here)
+            self.qp_failures += 1
+            self.v_ref[:] = 0.0
+            self.loco.v_body[:] = 0.0
+            return self.q_ref
+        self.v_ref[:] = v
+        self.q_ref = pin.integrate(self.model, self.q_ref, v * dt)
+        return self.q_ref
+
+    def tick(self, dt: float | None = None) -> np.ndarray:
+        """One WBC step of dt [s] (default 1/wbc_rate). Returns q_ref (nq,); `v_ref` holds its velocity (nv,).
+        A failed QP (counted in `qp_failures`) holds the last q_ref with zero velocity."""
+        return self._solve_tick(self.dt if dt is None else dt)
+
+    def pull_back(self, base_xy: np.ndarray) -> None:
+        """If the measured pelvis (2,) is more than base_max_drift from the reference, translate the whole
+        reference (base, feet, q_ref) toward it so that the gap is exactly base_max_drift."""
+        d = np.asarray(base_xy) - self.q_ref[:2]
+        n = float(np.hypot(*d))
+        if n > self.cfg.base_max_drift:
+            delta = d * (1.0 - self.cfg.base_max_drift / n)
+            self.q_ref[:2] += delta
+            self.loco.shift(delta)
+
+    # ------------------------------------------------------------------ measurement
+    def measure(self, q: np.ndarray) -> MeasuredState:
+        """Kinematic quantities of configuration q (nq,) (forward kinematics only, ~10 µs)."""
+        m, d = self.model, self.kin_meas.data
+        pin.forwardKinematics(m, d, q)
+        pin.updateFramePlacements(m, d)
+        com = pin.centerOfMass(m, d, q, False).copy()
+        fid = self._fids
+        Rp = d.oMf[fid[PELVIS]].rotation
+        feet = np.array([d.oMf[fid[f]].translation for f in FEET])
+        fyaw = np.array([np.arctan2(d.oMf[fid[f]].rotation[1, 0], d.oMf[fid[f]].rotation[0, 0]) for f in FEET])
+        return MeasuredState(com, PitchTask.pitch_of(d.oMf[fid[TORSO]].rotation),
+                             np.array([d.oMf[fid[h]].translation for h in HANDS]), feet, fyaw,
+                             np.array([q[0], q[1], np.arctan2(Rp[1, 0], Rp[0, 0])]))
+
+    def balance_margin(self, s: MeasuredState, hand_forces: np.ndarray) -> float:
+        """Signed distance [m] of the quasi-static ZMP (hand forces (2, 3) [N] world) to the support polygon."""
+        feet = [i for i in range(2) if self.cfg.support == "feet_hull" or s.feet[i, 2] < SOLE_HEIGHT + 0.01]
+        if not feet:
+            return -np.inf
+        poly = convex_hull(np.vstack([sole_polygon(s.feet[i, :2], s.feet_yaw[i]) for i in feet]))
+        return margin(zmp(s.com, self.mass, s.wrists, hand_forces), poly)

@@ -1,0 +1,157 @@
+"""The G1 in PyBullet, driven by the whole-body controller.
+
+Base: a JOINT_FIXED constraint between the pelvis and the world whose target is moved to q_ref's pelvis
+pose every WBC tick with a bounded force (`WBCConfig.base_max_force`), so object and partner forces
+still act on the robot. Joints: POSITION_CONTROL motors tracking q_ref (targets, velocities) with their
+force capped at the URDF effort limits. Every PyBullet call passes `physicsClientId`.
+
+PyBullet's base frame is the pelvis's centre-of-mass frame, 7.6 cm below the URDF pelvis frame; the
+conversion is done here with the inertial offset PyBullet reports.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import pybullet as p
+
+from ..control import command as C
+from ..control.g1_model import FEET, HANDS, MASSLESS_LINKS, joint_names, urdf_path
+from ..control.wbc import G1WholeBodyController, WBCConfig
+
+#: mass and inertia given to the URDF links without <inertial> (PyBullet would make them 1 kg each)
+SENSOR_MASS = 1e-4  # [kg]
+SENSOR_INERTIA = (1e-8, 1e-8, 1e-8)  # [kg m²]
+
+
+@dataclass
+class G1State:
+    """Measured state of the G1 (world frame unless said otherwise)."""
+
+    base_xy: np.ndarray  # (2,) pelvis position [m]
+    base_vel_xy: np.ndarray  # (2,) pelvis velocity [m/s]
+    yaw: float  # pelvis yaw [rad]
+    com_height: float  # CoM height above the floor [m]
+    torso_pitch: float  # torso_link pitch, forward positive [rad]
+    wrists: np.ndarray  # (2, 3) left/right hand (rubber_hand frame) positions [m]
+    balance_margin: float  # ZMP distance inside the support polygon [m], negative outside
+    balance_lost: bool  # margin < 0 for longer than WBCConfig.balance_grace
+    qp_failures: int  # QP solves that failed since reset (each fell back to holding q_ref)
+
+
+class G1Robot:
+    """A Unitree G1 in physics client `client_id`, following 11-value commands (control/command.py)."""
+
+    def __init__(self, client_id: int, cfg: WBCConfig | None = None):
+        self.client = client_id
+        self.ctrl = G1WholeBodyController(cfg)
+        self.cfg = self.ctrl.cfg
+        kw = dict(physicsClientId=client_id)
+        self._kw = kw
+        self.body_id = p.loadURDF(urdf_path(), [0, 0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE, **kw)
+        names = joint_names(self.ctrl.model)
+        by_name, links = {}, {}
+        for j in range(p.getNumJoints(self.body_id, **kw)):
+            info = p.getJointInfo(self.body_id, j, **kw)
+            by_name[info[1].decode()] = j
+            links[info[12].decode()] = j
+        self.joint_ids = [by_name[n] for n in names]  # PyBullet index of q[7 + k]
+        self.link_ids = links
+        for n in MASSLESS_LINKS:
+            p.changeDynamics(self.body_id, links[n], mass=SENSOR_MASS, localInertiaDiagonal=SENSOR_INERTIA, **kw)
+        self.hand_links = (links[HANDS[0]], links[HANDS[1]])
+        self.foot_links = (links[FEET[0]], links[FEET[1]])
+        dyn = p.getDynamicsInfo(self.body_id, -1, **kw)
+        self._com_local = (np.array(dyn[3]), np.array(dyn[4]))  # pelvis COM frame in the URDF pelvis frame
+        self._com_inv = p.invertTransform(*self._com_local)
+        m = self.ctrl.model
+        self._forces = self.cfg.motor_force_scale * m.effortLimit[6:]
+        self._kp = np.full(len(names), self.cfg.motor_position_gain)
+        self._kd = np.full(len(names), self.cfg.motor_velocity_gain)
+        self._cid = p.createConstraint(self.body_id, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0], **kw)
+        self._hand_forces = np.zeros((2, 3))
+        self._t_acc = 0.0
+        self.reset((0.0, 0.0, 0.0), self.ctrl.default_wrists)
+
+    # ------------------------------------------------------------------ public API
+    def reset(self, base: tuple[float, float, float], wrist_targets: np.ndarray) -> None:
+        """Stand at base (x [m], y [m], yaw [rad]) with the hands at wrist_targets (2, 3) [m] in the heading
+        frame; these become the wrist base pose that the command's Δp offsets are relative to."""
+        q = self.ctrl.reset(base, wrist_targets)
+        pos, orn = self._com_pose(q)
+        kw = self._kw
+        p.resetBasePositionAndOrientation(self.body_id, pos, orn, **kw)
+        p.resetBaseVelocity(self.body_id, [0, 0, 0], [0, 0, 0], **kw)
+        for k, j in enumerate(self.joint_ids):
+            p.resetJointState(self.body_id, j, q[7 + k], 0.0, **kw)
+        self._apply(q, np.zeros(self.ctrl.model.nv))
+        self._hand_forces[:] = 0.0
+        self._t_acc = 0.0
+        self._last_balance = None
+
+    def set_command(self, u: np.ndarray) -> None:
+        """u (11,) physical command (control/command.py), saturated to `command_limits()`."""
+        self.ctrl.set_command(u)
+
+    def nominal_posture(self) -> tuple[float, float]:
+        """(H_com [m], torso pitch [rad]) of the reset stance."""
+        return self.ctrl.nominal
+
+    def command_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """(11,), (11,) lower/upper bounds of u after saturation."""
+        return self.ctrl.command_limits()
+
+    def set_hand_forces(self, forces: np.ndarray) -> None:
+        """forces (2, 3) [N] world: what the object exerts on the left/right hand (used by the ZMP)."""
+        self._hand_forces[:] = forces
+
+    def pre_step(self, dt: float) -> None:
+        """Call before every physics step of dt [s]; runs the WBC when one of its periods has elapsed."""
+        self._t_acc += dt
+        if self._t_acc + 1e-9 < self.ctrl.dt:
+            return
+        self._t_acc -= self.ctrl.dt
+        q_meas = self.measured_q()
+        self.ctrl.pull_back(q_meas[:2])
+        s = self.ctrl.measure(q_meas)
+        self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), self.ctrl.dt)
+        q = self.ctrl.tick()
+        self._apply(q, self.ctrl.v_ref)
+
+    def state(self) -> G1State:
+        """Measured state, from PyBullet's joint states and base pose."""
+        q = self.measured_q()
+        s = self.ctrl.measure(q)
+        lin, ang = p.getBaseVelocity(self.body_id, **self._kw)
+        # velocity of the URDF pelvis origin = COM velocity + ω × (p_pelvis − p_com)
+        com_pos, _ = p.getBasePositionAndOrientation(self.body_id, **self._kw)
+        v = np.array(lin) + np.cross(ang, q[:3] - np.array(com_pos))
+        mon = self.ctrl.monitor
+        return G1State(q[:2].copy(), v[:2], float(s.base[2]), float(s.com[2]), float(s.torso_pitch),
+                       s.wrists, float(mon.margin), bool(mon.lost), int(self.ctrl.qp_failures))
+
+    # ------------------------------------------------------------------ internals
+    def measured_q(self) -> np.ndarray:
+        """(nq,) Pinocchio configuration of the PyBullet body."""
+        kw = self._kw
+        pos, orn = p.getBasePositionAndOrientation(self.body_id, **kw)
+        ppos, porn = p.multiplyTransforms(pos, orn, *self._com_inv)
+        js = p.getJointStates(self.body_id, self.joint_ids, **kw)
+        q = np.empty(self.ctrl.model.nq)
+        q[:3] = ppos
+        q[3:7] = porn
+        q[7:] = [j[0] for j in js]
+        return q
+
+    def _com_pose(self, q):
+        return p.multiplyTransforms(q[:3].tolist(), q[3:7].tolist(), *self._com_local)
+
+    def _apply(self, q, v):
+        kw = self._kw
+        pos, orn = self._com_pose(q)
+        p.changeConstraint(self._cid, jointChildPivot=pos, jointChildFrameOrientation=orn,
+                           maxForce=self.cfg.base_max_force, **kw)
+        p.setJointMotorControlArray(self.body_id, self.joint_ids, p.POSITION_CONTROL,
+                                    targetPositions=q[7:], targetVelocities=v[6:], forces=self._forces,
+                                    positionGains=self._kp, velocityGains=self._kd, **kw)
