@@ -61,7 +61,7 @@ class WBCConfig:
     motor_velocity_gain: float = 1.0  #: PyBullet POSITION_CONTROL velocityGain
     motor_force_scale: float = 1.0  #: share of the URDF effort limits (5–139 N·m) the motors may use
     # --- balance ---
-    balance_grace: float = 0.2  #: margin < 0 for longer than this [s] is "balance lost"
+    balance_grace: float = 0.5  #: margin < 0 for longer than this [s] is "balance lost"
     support: str = "feet_hull"  #: "feet_hull" (both soles, level 1) or "stance" (stance soles only)
     osqp: OSQPSettings = field(default_factory=OSQPSettings)
 

@@ -25,10 +25,10 @@ from hrc_bench.task import observation as O
 from hrc_bench.task.metrics import EpisodeMetrics
 from hrc_bench.task.nominal import agent_command, closest_on_path, object_twist
 from hrc_bench.task.reward import RewardTracker
-from hrc_bench.world.grasp import Grasp
+from hrc_bench.world.grasp import Grasp, SpringGrasp
 from hrc_bench.world.human import HumanBody
 from hrc_bench.world.objects import TransportObject
-from hrc_bench.world.scene import G1 as G1_GROUP, HUMAN as HUMAN_GROUP, WALLS, Scene
+from hrc_bench.world.scene import G1 as G1_GROUP, HUMAN as HUMAN_GROUP, WALLS, Scene, set_group
 
 AGENTS = ("g1", "human")
 RAY_MASK = {"g1": WALLS | HUMAN_GROUP, "human": WALLS | G1_GROUP}
@@ -89,6 +89,7 @@ class HRCCore:
         c = self.scene.client
         self.obj = TransportObject(c, self.spec.object)
         self.g1 = G1Robot(c, WBCConfig(**self.cfg.wbc) if self.cfg.wbc else None)
+        set_group(c, self.g1.body_id, G1_GROUP)
         self.human = HumanBody(c, self.cfg.human)
         self.n_sub = int(round(self.cfg.physics.physics_hz / self.cfg.policy_hz))
         self.dt_policy = self.n_sub * self.scene.dt
@@ -141,8 +142,8 @@ class HRCCore:
             self.g1_grasps.append(Grasp(c, self.obj.body, gp, self.g1.body_id, link, world, gf.g1_grasp_force,
                                         gf.g1_break_force, gf.g1_break_time))
         hcfg = self.cfg.human
-        self.human.grasps = [Grasp(c, self.obj.body, gp, self.human.body, -1, self.obj.world_point(gp),
-                                   hcfg.grasp_force, hcfg.break_force, hcfg.break_time)
+        self.human.grasps = [SpringGrasp(c, self.obj.body, gp, self.human.body, hcfg.arm_stiffness, hcfg.arm_damping,
+                                         hcfg.grasp_force, hcfg.break_force, hcfg.break_time)
                              for gp in (spec.human.grasp_left, spec.human.grasp_right)]
         self.t = 0.0
         self.steps = 0

@@ -22,7 +22,7 @@ class Grasp:
         if link < 0:
             pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
         else:
-            ls = p.getLinkState(body, link, physicsClientId=client)
+            ls = p.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=client)
             pos, orn = ls[0], ls[1]
         inv_p, inv_o = p.invertTransform(pos, orn)
         child_local, _ = p.multiplyTransforms(inv_p, inv_o, list(hand_world), [0, 0, 0, 1])
@@ -58,3 +58,54 @@ class Grasp:
         if self.held:
             p.removeConstraint(self.cid, physicsClientId=self.client)
             self.held = False
+
+
+class SpringGrasp:
+    """A compliant hand (the human's): a spring-damper between the hand's commanded point and the grasp point.
+
+    Each physics step ``apply(hand_world, hand_vel)`` computes F = k (hand − grasp) + d (v_hand − v_grasp),
+    applies F to the object at the grasp point and −F to the holder at the hand; ``force()`` returns −F, the
+    force the object exerts on the hand (world, N). Arm impedance defaults: k = 800 N/m, d = 60 N·s/m (a
+    relaxed human arm is of the order of 10² – 10³ N/m). The grasp breaks as :class:`Grasp` does.
+    """
+
+    def __init__(self, client: int, obj: int, object_local, body: int, stiffness: float = 800.0,
+                 damping: float = 60.0, max_force: float = 400.0, break_force: float = 250.0,
+                 break_time: float = 0.25):
+        self.client, self.obj, self.body = client, obj, body
+        self.local = np.asarray(object_local, float)
+        self.k, self.d, self.max_force = stiffness, damping, max_force
+        self.break_force, self.break_time = break_force, break_time
+        self.held = True
+        self._over = 0.0
+        self._f = np.zeros(3)
+
+    def grasp_point(self) -> tuple[np.ndarray, np.ndarray]:
+        """World position and velocity of the grasp point on the object."""
+        pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=self.client)
+        lin, ang = p.getBaseVelocity(self.obj, physicsClientId=self.client)
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        r = rot @ self.local
+        return np.asarray(pos) + r, np.asarray(lin) + np.cross(ang, r)
+
+    def apply(self, hand_world: np.ndarray, hand_vel: np.ndarray) -> None:
+        if not self.held:
+            return
+        gp, gv = self.grasp_point()
+        f = self.k * (hand_world - gp) + self.d * (hand_vel - gv)
+        n = float(np.linalg.norm(f))
+        if n > self.max_force:
+            f *= self.max_force / n
+        p.applyExternalForce(self.obj, -1, f.tolist(), gp.tolist(), p.WORLD_FRAME, physicsClientId=self.client)
+        p.applyExternalForce(self.body, -1, (-f).tolist(), hand_world.tolist(), p.WORLD_FRAME,
+                             physicsClientId=self.client)
+        self._f = -f
+
+    def force(self) -> np.ndarray:
+        return self._f.copy() if self.held else np.zeros(3)
+
+    check_break = Grasp.check_break
+
+    def release(self) -> None:
+        self.held = False
+        self._f = np.zeros(3)

@@ -15,9 +15,13 @@ tabulated in D. A. Winter, *Biomechanics and Motor Control of Human Movement*, 4
 
 The body is one capsule (collision and mass) carried by a bounded-force constraint, like the G1's
 level-1 locomotion; the hands are the two grasp constraints, whose pivots move with the command. It takes
-the same 11-value command as the G1 (control/command.py): base velocity in its heading frame with a
-first-order lag and saturation, CoM height (a crouch lowers the shoulders and hands), torso pitch (leans
-the shoulders forward), and wrist offsets, clipped to the arm's reach.
+the same 11-value command as the G1 (control/command.py) through the same command shaper
+(control/shaper.py) and the same first-order velocity lag, so that two agents given the same plan move
+alike: base velocity in its heading frame, CoM height (a crouch lowers the shoulders and hands), torso
+pitch (leans the shoulders forward), and wrist offsets, clipped to the arm's reach. The arms are compliant:
+each hand holds the object through a spring-damper (world/grasp.py ``SpringGrasp``, ``arm_stiffness``,
+``arm_damping``), so the force at each hand is known exactly and a mismatch of the two agents' motion
+shows up as interaction force rather than as a rigid fight.
 """
 from __future__ import annotations
 
@@ -28,6 +32,7 @@ import numpy as np
 import pybullet as p
 
 from hrc_bench.control import command as C
+from hrc_bench.control.shaper import CommandShaper
 from hrc_bench.world.scene import HUMAN, quat_yaw, set_group
 
 STATURE, MASS, COM_HEIGHT = 1.75, 75.0, 0.97
@@ -47,7 +52,7 @@ class HumanConfig:
 
     v_min: tuple = (-0.6, -0.4, -1.2)
     v_max: tuple = (1.2, 0.4, 1.2)
-    tau: float = 0.30
+    tau: float = 0.25
     base_force: float = 800.0
     com_range: tuple = (0.80, 1.00)
     pitch_range: tuple = (-0.1, 0.5)
@@ -55,6 +60,8 @@ class HumanConfig:
     break_force: float = 250.0
     break_time: float = 0.25
     drift_limit: float = 0.15  # [m] reference pulled back toward the measured base beyond this
+    arm_stiffness: float = 800.0  # [N/m] hand impedance: the hands hold the object through springs
+    arm_damping: float = 60.0  # [N·s/m]
 
     def to_dict(self):
         return asdict(self)
@@ -96,6 +103,10 @@ class HumanBody:
         self.u = C.zeros()
         self.com, self.pitch = COM_HEIGHT, 0.0
         self.u[C.HCOM] = COM_HEIGHT
+        lo, hi = self.command_limits()
+        self.shaper = CommandShaper(lower=lo, upper=hi)
+        self.shaper.reset(self.u)
+        self.ref_u = self.shaper.value
         self.hand_base = np.array(hands_heading, float)
         self._apply(reset=True)
 
@@ -108,28 +119,29 @@ class HumanBody:
         return lo, hi
 
     def set_command(self, u: np.ndarray) -> None:
-        lo, hi = self.command_limits()
-        self.u = np.clip(u, lo, hi)
+        self.shaper.set_target(u)
+        self.u = self.shaper.target
 
     # --- control ---------------------------------------------------------------------------------
     def pre_step(self, dt: float) -> None:
         """Advance the lag and the reference by one physics step and move the constraints."""
-        a = dt / (self.cfg.tau + dt)
-        self.vel += a * (self.u[:3] - self.vel)
-        self.com += a * (self.u[C.HCOM] - self.com)
-        self.pitch += a * (self.u[C.PITCH] - self.pitch)
+        ref = self.ref_u = self.shaper.step(dt)
+        a = 1.0 - math.exp(-dt / self.cfg.tau)
+        self.vel += a * (ref[:3] - self.vel)
+        self.com, self.pitch = ref[C.HCOM], ref[C.PITCH]
         c, s = math.cos(self.ref[2]), math.sin(self.ref[2])
         self.ref[0] += (c * self.vel[0] - s * self.vel[1]) * dt
         self.ref[1] += (s * self.vel[0] + c * self.vel[1]) * dt
         self.ref[2] += self.vel[2] * dt
         self._apply()
+        self.apply_hands()
 
     def _hand_points(self) -> np.ndarray:
         """(2, 3) hand points in the body (CoM) frame, clipped to the arm's reach from each shoulder."""
         drop = self.com - COM_HEIGHT
         lean = math.sin(self.pitch) * (SHOULDER_HEIGHT - COM_HEIGHT)
         out = np.empty((2, 3))
-        for i, (dp, side) in enumerate(((self.u[C.LEFT], 1.0), (self.u[C.RIGHT], -1.0))):
+        for i, (dp, side) in enumerate(((self.ref_u[C.LEFT], 1.0), (self.ref_u[C.RIGHT], -1.0))):
             target = self.hand_base[i] + dp + np.array([lean, 0.0, drop])
             shoulder = np.array([lean, side * SHOULDER_HALF, SHOULDER_HEIGHT + drop])
             d = target - shoulder
@@ -148,15 +160,23 @@ class HumanBody:
             p.resetBasePositionAndOrientation(self.body, pos, orn, physicsClientId=self.client)
             p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         p.changeConstraint(self.cid, pos, orn, maxForce=self.cfg.base_force, physicsClientId=self.client)
-        if self.grasps:
-            for g, h in zip(self.grasps, self._hand_points()):
-                g.move_pivot(h)
         # pull the reference back if the body is held off it (the object or a wall pushes back)
         bpos, _ = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
         err = np.array(bpos[:2]) - self.ref[:2]
         n = float(np.linalg.norm(err))
         if n > self.cfg.drift_limit:
             self.ref[:2] += err * (1 - self.cfg.drift_limit / n)
+
+    def apply_hands(self) -> None:
+        """Push the spring grasps toward the commanded hand points (call before every physics step)."""
+        if not self.grasps:
+            return
+        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        vel, _ = p.getBaseVelocity(self.body, physicsClientId=self.client)
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        hands = np.asarray(pos) + self._hand_points() @ rot.T
+        for g, h in zip(self.grasps, hands):
+            g.apply(h, np.asarray(vel))
 
     def hand_world(self) -> np.ndarray:
         """(2, 3) where the hands are commanded to be, world frame [m]."""
