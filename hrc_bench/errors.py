@@ -20,6 +20,13 @@ class UnknownNameError(HRCError, KeyError):
         return self.args[0]
 
 
+class KeywordError(HRCError, TypeError):
+    """An unknown keyword argument; the message lists the valid ones."""
+
+    def __init__(self, where: str, name: str, valid):
+        super().__init__(f"{where} got an unknown keyword {name!r}; valid keywords: {', '.join(sorted(valid))}")
+
+
 class PluginLoadError(HRCError):
     """An entry point was found but importing or building it failed."""
 

@@ -60,6 +60,11 @@ class WBCConfig:
     motor_position_gain: float = 0.3  #: PyBullet POSITION_CONTROL positionGain (implicit PD, dimensionless)
     motor_velocity_gain: float = 1.0  #: PyBullet POSITION_CONTROL velocityGain
     motor_force_scale: float = 1.0  #: share of the URDF effort limits (5–139 N·m) the motors may use
+    # --- interaction admittance (G1Robot): the base yields to the force felt at the hands ---
+    admittance_damping: float = 100.0  #: Δv = F_xy / b [N·s/m]; 0 turns it off
+    admittance_yaw_damping: float = 0.0  #: Δω = τ_z / b_yaw [N·m·s/rad]; 0: off (the hands' internal squeeze makes τ_z noisy)
+    admittance_max: tuple = (0.3, 0.2, 0.5)  #: |Δv_x|, |Δv_y| [m/s], |Δω| [rad/s]
+    admittance_tau: float = 0.1  #: low-pass of the hand forces [s]
     # --- balance ---
     balance_grace: float = 0.5  #: margin < 0 for longer than this [s] is "balance lost"
     support: str = "feet_hull"  #: "feet_hull" (both soles, level 1) or "stance" (stance soles only)

@@ -30,6 +30,8 @@ class EnvConfig:
     nominal: NominalConfig = field(default_factory=NominalConfig)
     replan: ReplanRule = field(default_factory=ReplanRule)
     g1_grasp_force: float = 300.0
+    g1_grasp_stiffness: float = 2000.0
+    g1_grasp_damping: float = 80.0
     g1_break_force: float = 200.0
     g1_break_time: float = 0.25
     collision_force_n: float = 40.0

@@ -25,7 +25,7 @@ from hrc_bench.task import observation as O
 from hrc_bench.task.metrics import EpisodeMetrics
 from hrc_bench.task.nominal import agent_command, closest_on_path, object_twist
 from hrc_bench.task.reward import RewardTracker
-from hrc_bench.world.grasp import Grasp, SpringGrasp
+from hrc_bench.world.grasp import SpringGrasp
 from hrc_bench.world.human import HumanBody
 from hrc_bench.world.objects import TransportObject
 from hrc_bench.world.scene import G1 as G1_GROUP, HUMAN as HUMAN_GROUP, WALLS, Scene, set_group
@@ -96,7 +96,7 @@ class HRCCore:
         self.tilt_every = max(1, int(round(self.cfg.physics.physics_hz / self.cfg.tilt_sample_hz)))
         self.builders = {a: O.ObservationBuilder() for a in AGENTS}
         self.reward = RewardTracker(self.cfg.reward, self.spec.corridor_half_width, self.spec.object.carried)
-        self.g1_grasps: list[Grasp] = []
+        self.g1_grasps: list[SpringGrasp] = []
         self.closed = False
 
     # ------------------------------------------------------------------ reset
@@ -138,9 +138,9 @@ class HRCCore:
         gf = self.cfg
         self.g1_grasps = []
         for gp, link in zip((spec.g1.grasp_left, spec.g1.grasp_right), self.g1.hand_links):
-            world = self.obj.world_point(gp)
-            self.g1_grasps.append(Grasp(c, self.obj.body, gp, self.g1.body_id, link, world, gf.g1_grasp_force,
-                                        gf.g1_break_force, gf.g1_break_time))
+            self.g1_grasps.append(SpringGrasp(c, self.obj.body, gp, self.g1.body_id, gf.g1_grasp_stiffness,
+                                              gf.g1_grasp_damping, gf.g1_grasp_force, gf.g1_break_force,
+                                              gf.g1_break_time, link=link))
         hcfg = self.cfg.human
         self.human.grasps = [SpringGrasp(c, self.obj.body, gp, self.human.body, hcfg.arm_stiffness, hcfg.arm_damping,
                                          hcfg.grasp_force, hcfg.break_force, hcfg.break_time)
@@ -237,6 +237,11 @@ class HRCCore:
         dt = self.scene.dt
         self.g1.pre_step(dt)
         self.human.pre_step(dt)
+        if self.g1_grasps:
+            states = p.getLinkStates(self.g1.body_id, list(self.g1.hand_links), computeLinkVelocity=1,
+                                     physicsClientId=self.scene.client)
+            for g, ls in zip(self.g1_grasps, states):
+                g.apply(np.asarray(ls[4]), np.asarray(ls[6]))
         self.scene.step()
         fg = np.array([g.force() for g in self.g1_grasps])
         fh = np.array([g.force() for g in self.human.grasps])

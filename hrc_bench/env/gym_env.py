@@ -5,6 +5,7 @@ import gymnasium as gym
 import numpy as np
 
 from hrc_bench.env.parallel import HRCParallelEnv
+from hrc_bench.errors import KeywordError
 
 DEFAULT_PARTNER = "follower"
 
@@ -19,8 +20,16 @@ class HRCGymEnv(gym.Env):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
 
-    def __init__(self, scenario_id: str, human: str = DEFAULT_PARTNER, human_params: dict | None = None,
-                 anchors: str = "oracle", render_mode: str | None = None, config=None, partner_id=None):
+    KEYWORDS = ("human", "human_params", "anchors", "render_mode", "config", "partner_id")
+
+    def __init__(self, scenario_id: str, **kwargs):
+        for k in kwargs:
+            if k not in self.KEYWORDS:
+                raise KeywordError(f"gymnasium.make({scenario_id!r})", k, self.KEYWORDS)
+        self._init(scenario_id, **kwargs)
+
+    def _init(self, scenario_id: str, human: str = DEFAULT_PARTNER, human_params: dict | None = None,
+              anchors: str = "oracle", render_mode: str | None = None, config=None, partner_id=None):
         self._penv = HRCParallelEnv(scenario_id, human=human, human_params=human_params, anchors=anchors,
                                     learners=("g1",), render_mode=render_mode, config=config, partner_id=partner_id)
         self.render_mode = render_mode

@@ -89,10 +89,31 @@ class G1Robot:
         self._hand_forces[:] = 0.0
         self._t_acc = 0.0
         self._last_balance = None
+        self._u = None
+        self._f_filt = np.zeros((2, 3))
 
     def set_command(self, u: np.ndarray) -> None:
         """u (11,) physical command (control/command.py), saturated to `command_limits()`."""
+        self._u = np.array(u, float)
         self.ctrl.set_command(u)
+
+    def _admittance(self, s) -> np.ndarray:
+        """(3,) base-velocity correction in the heading frame from the low-passed hand forces (WBCConfig)."""
+        cfg = self.cfg
+        a = 1.0 - np.exp(-self.ctrl.dt / cfg.admittance_tau)
+        self._f_filt += a * (self._hand_forces - self._f_filt)
+        if cfg.admittance_damping <= 0:
+            return np.zeros(3)
+        yaw = s.base[2]
+        c, si = np.cos(yaw), np.sin(yaw)
+        f = self._f_filt.sum(axis=0)
+        r = s.wrists[:, :2] - s.base[:2]
+        tau = float(np.sum(r[:, 0] * self._f_filt[:, 1] - r[:, 1] * self._f_filt[:, 0]))
+        d = np.array([(c * f[0] + si * f[1]) / cfg.admittance_damping,
+                      (-si * f[0] + c * f[1]) / cfg.admittance_damping,
+                      tau / cfg.admittance_yaw_damping if cfg.admittance_yaw_damping > 0 else 0.0])
+        lim = np.asarray(cfg.admittance_max)
+        return np.clip(d, -lim, lim)
 
     def nominal_posture(self) -> tuple[float, float]:
         """(H_com [m], torso pitch [rad]) of the reset stance."""
@@ -116,6 +137,10 @@ class G1Robot:
         self.ctrl.pull_back(q_meas[:2])
         s = self.ctrl.measure(q_meas)
         self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), self.ctrl.dt)
+        if self._u is not None:
+            u = self._u.copy()
+            u[:3] += self._admittance(s)
+            self.ctrl.set_command(u)
         q = self.ctrl.tick()
         self._apply(q, self.ctrl.v_ref)
 

@@ -61,18 +61,20 @@ class Grasp:
 
 
 class SpringGrasp:
-    """A compliant hand (the human's): a spring-damper between the hand's commanded point and the grasp point.
+    """A compliant hand: a spring-damper between the hand's commanded point and the grasp point.
 
     Each physics step ``apply(hand_world, hand_vel)`` computes F = k (hand − grasp) + d (v_hand − v_grasp),
     applies F to the object at the grasp point and −F to the holder at the hand; ``force()`` returns −F, the
-    force the object exerts on the hand (world, N). Arm impedance defaults: k = 800 N/m, d = 60 N·s/m (a
-    relaxed human arm is of the order of 10² – 10³ N/m). The grasp breaks as :class:`Grasp` does.
+    force the object exerts on the hand (world, N). Human-arm impedance defaults (HumanConfig): k = 300 N/m, d = 40 N·s/m (a
+    relaxed human arm is of the order of 10² – 10³ N/m). The G1's grasps use the same model with its own,
+    stiffer values (EnvConfig.g1_grasp_stiffness), which stands for the compliance of its rubber hands and
+    wrist servos. The grasp breaks as :class:`Grasp` does.
     """
 
     def __init__(self, client: int, obj: int, object_local, body: int, stiffness: float = 800.0,
                  damping: float = 60.0, max_force: float = 400.0, break_force: float = 250.0,
-                 break_time: float = 0.25):
-        self.client, self.obj, self.body = client, obj, body
+                 break_time: float = 0.25, link: int = -1):
+        self.client, self.obj, self.body, self.link = client, obj, body, link
         self.local = np.asarray(object_local, float)
         self.k, self.d, self.max_force = stiffness, damping, max_force
         self.break_force, self.break_time = break_force, break_time
@@ -97,7 +99,7 @@ class SpringGrasp:
         if n > self.max_force:
             f *= self.max_force / n
         p.applyExternalForce(self.obj, -1, f.tolist(), gp.tolist(), p.WORLD_FRAME, physicsClientId=self.client)
-        p.applyExternalForce(self.body, -1, (-f).tolist(), hand_world.tolist(), p.WORLD_FRAME,
+        p.applyExternalForce(self.body, self.link, (-f).tolist(), hand_world.tolist(), p.WORLD_FRAME,
                              physicsClientId=self.client)
         self._f = -f
 

@@ -60,8 +60,8 @@ class HumanConfig:
     break_force: float = 250.0
     break_time: float = 0.25
     drift_limit: float = 0.15  # [m] reference pulled back toward the measured base beyond this
-    arm_stiffness: float = 800.0  # [N/m] hand impedance: the hands hold the object through springs
-    arm_damping: float = 60.0  # [N·s/m]
+    arm_stiffness: float = 300.0  # [N/m] hand impedance: the hands hold the object through springs
+    arm_damping: float = 40.0  # [N·s/m]
 
     def to_dict(self):
         return asdict(self)

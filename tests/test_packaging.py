@@ -1,0 +1,53 @@
+import configparser
+import pathlib
+import subprocess
+import sys
+
+from hrc_bench import plugins
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_every_package_folder_is_listed_in_setup_cfg():
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "setup.cfg")
+    listed = set(cfg["options"]["packages"].split())
+    mapping = {"hrc_bench": "hrc_bench", "envs": "hrc_bench_envs", "agents": "hrc_bench_agents"}
+    found = set()
+    for folder, name in mapping.items():
+        for init in (ROOT / folder).rglob("__init__.py"):
+            rel = init.parent.relative_to(ROOT / folder).parts
+            found.add(".".join((name,) + rel))
+    assert found <= listed, f"packages missing from setup.cfg: {sorted(found - listed)}"
+
+
+def test_builtin_plugins_load_through_entry_points():
+    report = plugins.check_all()
+    for group, items in report.items():
+        assert items, f"no plugins registered in {group}"
+        for name, err in items.items():
+            assert err is None, f"{group}:{name} failed: {err}"
+    assert len(plugins.names("scenarios")) == 9
+
+
+def test_cli_list_names_each_group():
+    out = subprocess.run([sys.executable, "-m", "hrc_bench.cli", "list"], capture_output=True, text=True, check=True)
+    for group in plugins.GROUPS.values():
+        assert group in out.stdout
+    assert "HRC-S33-v0" in out.stdout and "follower" in out.stdout
+
+
+def test_broken_plugin_is_reported_and_others_keep_working(monkeypatch):
+    import importlib.metadata as md
+    real = md.entry_points
+
+    def fake(group=None, **kw):
+        eps = list(real(group=group, **kw))
+        if group == "hrc_bench.humans":
+            eps.append(md.EntryPoint("broken", "no_such_module_xyz:Thing", group))
+        return md.EntryPoints(eps)
+
+    monkeypatch.setattr(md, "entry_points", fake)
+    report = plugins.check_all()
+    assert "no_such_module_xyz" in report["humans"]["broken"]
+    assert report["humans"]["follower"] is None
