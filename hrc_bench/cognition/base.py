@@ -6,7 +6,7 @@ sequence T that feeds the observation's guidance block and the nominal controlle
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 import numpy as np
@@ -22,7 +22,10 @@ class AgentView:
     ray_angles: (36,) ray directions [rad] relative to the agent's heading.
     ray_dist: (36,) distance to the first hit [m], ``ray_max`` where nothing was hit.
     ray_max: the rays' range [m]. goal: the task goal for the object's CoM.
-    scenario: the full spec — privileged; only the ``oracle`` provider may read its walls.
+    scenario: the full spec — privileged; only the ``oracle`` provider may read its walls. The others may
+    read the task (goal, tolerances, object size, placements), never ``walls`` or ``arena``.
+    partner: the partner agent's view as exchanged between the agents (added for the cognition layer's
+    multi-view fusion; ``None`` when nothing was exchanged). A partner's own ``partner`` is ``None``.
     """
 
     agent: str
@@ -33,6 +36,11 @@ class AgentView:
     ray_max: float
     goal: Pose2D
     scenario: ScenarioSpec
+    partner: "AgentView | None" = None
+
+    def with_partner(self, other: "AgentView | None") -> "AgentView":
+        """This view with ``other`` (stripped of its own partner) attached as ``partner``."""
+        return replace(self, partner=None if other is None else replace(other, partner=None))
 
 
 class AnchorProvider(Protocol):
