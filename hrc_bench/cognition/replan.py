@@ -1,0 +1,156 @@
+"""The cognition layer as the env uses it: two agents' providers, consensus and the replanning rule.
+
+    layer = CognitionLayer.make("oracle")                     # both agents use oracle-v0
+    layer = CognitionLayer.make({"g1": "vlm", "human": "vision"})
+    layer.reset(scenario, rng, views)                          # plans once
+    replanned = layer.update(t, views, obj_pose)               # each policy tick
+    obs_block = layer.next_anchors(obj_pose, L=5)              # (5, 3) world-frame anchors
+    info["cognition"] = layer.info()
+
+``views`` is ``{"g1": AgentView, "human": AgentView}``; each agent's provider gets its own view with the
+partner's attached (``AgentView.partner``) — the exchange of compact observations between the agents.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from hrc_bench import plugins
+from hrc_bench.cognition.consensus import reconcile
+from hrc_bench.cognition.egomap import formation_of, perceived_walls
+from hrc_bench.cognition.footprint import FormationChecker
+from hrc_bench.scenario import ScenarioSpec
+
+AGENTS = ("g1", "human")
+
+
+@dataclass
+class ReplanRule:
+    """When to replan. Any of: ``period_s`` [s] since the last plan (None: never by time); the object strays
+    more than ``stray_m`` [m] from the anchor path (None: the scenario's ``corridor_half_width``); an anchor
+    is reached (``on_anchor_reached``; reached = within ``reach_m`` [m], or closer to the next anchor than the
+    reached one is)."""
+
+    period_s: float | None = 4.0
+    stray_m: float | None = None
+    on_anchor_reached: bool = False
+    reach_m: float = 0.35
+
+
+def _pose3(p) -> np.ndarray:
+    return np.array([p.x, p.y, p.yaw] if hasattr(p, "x") else p, float)
+
+
+def _dist_to_path(p: np.ndarray, path: np.ndarray) -> float:
+    if len(path) == 1:
+        return float(np.hypot(*(path[0] - p)))
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    t = np.clip(((p - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-12), 0, 1)
+    return float(np.hypot(*(a + t[:, None] * ab - p).T).min())
+
+
+class CognitionLayer:
+    """Owns one provider per agent, the consensus step and the :class:`ReplanRule`.
+
+    ``anchors`` (K, 3): the current consensus sequence (world frame, x [m], y [m], yaw [rad]).
+    ``provider_ids``: ``{"g1": id, "human": id}``. ``sources``: which provider actually produced each
+    agent's last proposal (differs from the id when the vlm fell back to vision).
+    """
+
+    def __init__(self, providers: dict, rule: ReplanRule | None = None):
+        missing = set(AGENTS) - set(providers)
+        if missing:
+            raise ValueError(f"CognitionLayer needs a provider for {sorted(missing)}")
+        self.providers = dict(providers)
+        self.rule = rule or ReplanRule()
+        self.anchors = np.zeros((0, 3))
+        self.index = 0
+        self.n_replans = 0
+        self.last_plan_t = 0.0
+        self.last_reason = ""
+        self.sources: dict[str, str] = {}
+        self.scenario: ScenarioSpec | None = None
+        self._origin = np.zeros(3)
+
+    @classmethod
+    def make(cls, spec="oracle", rule: ReplanRule | None = None, **provider_kwargs) -> "CognitionLayer":
+        """From provider names (entry points of ``hrc_bench.anchor_providers``): one name for both agents
+        or ``{"g1": name, "human": name}``. Raises UnknownNameError listing the registered names."""
+        names = {a: spec for a in AGENTS} if isinstance(spec, str) else dict(spec)
+        return cls({a: plugins.load("anchor_providers", n)(**provider_kwargs) for a, n in names.items()}, rule)
+
+    @property
+    def provider_ids(self) -> dict[str, str]:
+        return {a: p.id for a, p in self.providers.items()}
+
+    def reset(self, scenario: ScenarioSpec, rng: np.random.Generator, views: dict) -> None:
+        self.scenario = scenario
+        for p in self.providers.values():
+            p.reset(scenario, rng)
+        self.n_replans = 0
+        self._plan(0.0, views, "reset")
+
+    def _plan(self, t: float, views: dict, reason: str) -> None:
+        vs = {a: views[a].with_partner(views[AGENTS[1 - i]]) for i, a in enumerate(AGENTS)}
+        props = []
+        for a in AGENTS:
+            props.append(self.providers[a].propose(vs[a]))
+            self.sources[a] = getattr(self.providers[a], "last_source", None) or self.providers[a].id.split("-")[0]
+        start = _pose3(vs["g1"].object_pose)
+        chk = None
+        if not np.allclose(props[0], props[1]):
+            chk = FormationChecker(perceived_walls(vs.values()), formation_of(vs["g1"]))
+        self.anchors = reconcile(props, start=start, checker=chk)
+        self._origin = start
+        self.index = 0
+        self.last_plan_t, self.last_reason = float(t), reason
+        self.n_replans += 1
+
+    def _advance(self, obj_xy: np.ndarray) -> bool:
+        moved = False
+        while self.index < len(self.anchors) - 1:
+            a, b = self.anchors[self.index, :2], self.anchors[self.index + 1, :2]
+            if np.hypot(*(obj_xy - a)) <= self.rule.reach_m or np.hypot(*(obj_xy - b)) < np.hypot(*(a - b)):
+                self.index += 1
+                moved = True
+            else:
+                break
+        return moved
+
+    def update(self, t: float, views: dict, obj_pose) -> bool:
+        """Advance along the anchors and replan when the rule says so. Returns True when it replanned."""
+        p = _pose3(obj_pose)
+        reached = self._advance(p[:2])
+        r = self.rule
+        stray = r.stray_m if r.stray_m is not None else self.scenario.corridor_half_width
+        path = np.vstack([self._origin[None, :2], self.anchors[:, :2]])
+        reason = None
+        if r.period_s is not None and t - self.last_plan_t >= r.period_s - 1e-9:
+            reason = "period"
+        elif _dist_to_path(p[:2], path) > stray:
+            reason = "stray"
+        elif r.on_anchor_reached and reached:
+            reason = "anchor reached"
+        if reason is None:
+            return False
+        self._plan(t, views, reason)
+        return True
+
+    def next_anchors(self, obj_pose=None, L: int = 5) -> np.ndarray:
+        """The ``L`` upcoming anchors (L, 3), world frame, padded with the last (the goal)."""
+        if obj_pose is not None:
+            self._advance(_pose3(obj_pose)[:2])
+        a = self.anchors[self.index:self.index + L]
+        if len(a) < L:
+            a = np.vstack([a, np.repeat(self.anchors[-1:], L - len(a), axis=0)])
+        return a.copy()
+
+    def info(self) -> dict:
+        """JSON-serialisable summary for the env's ``info``."""
+        return {"anchors": np.round(self.anchors, 4).tolist(), "anchor_index": self.index,
+                "provider_ids": self.provider_ids, "sources": dict(self.sources),
+                "replans": self.n_replans, "last_replan_t": self.last_plan_t, "last_replan_reason": self.last_reason,
+                "rule": asdict(self.rule)}
