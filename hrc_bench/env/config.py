@@ -19,7 +19,9 @@ class EnvConfig:
     normal force over a policy step [N] above which the episode fails with "collision". drop_height: the
     object counts as dropped when its CoM falls this far below its carry height [m]. tilt_sample_hz: rate at
     which tilt is sampled for α̇ [Hz]. render_size: (width, height) of ``rgb_array`` frames [px].
-    settle_s: physics time run after reset with zero commands so contacts settle [s]."""
+    settle_s: physics time run after reset with zero commands so contacts settle [s]. replan: the
+    cognition layer's rule; by default it replans on events only (the object strays from the path), since an
+    oracle plan costs up to ~1 s of wall time."""
 
     policy_hz: float = 2.0
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
@@ -28,7 +30,7 @@ class EnvConfig:
     action: ActionConfig = field(default_factory=ActionConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     nominal: NominalConfig = field(default_factory=NominalConfig)
-    replan: ReplanRule = field(default_factory=ReplanRule)
+    replan: ReplanRule = field(default_factory=lambda: ReplanRule(period_s=None))
     g1_grasp_force: float = 300.0
     g1_grasp_stiffness: float = 2000.0
     g1_grasp_damping: float = 80.0

@@ -84,7 +84,7 @@ class HRCCore:
         self.partner = make_partner(human, human_params)
         self.partner_name, self.partner_id = human, partner_id or f"{human}-default"
         self.anchor_provider = anchors
-        self.cognition = CognitionLayer(anchors, self.cfg.replan)
+        self.cognition = CognitionLayer.make(anchors, self.cfg.replan)
         self.scene = Scene(self.spec, self.cfg.physics, gui=gui)
         c = self.scene.client
         self.obj = TransportObject(c, self.spec.object)
@@ -198,7 +198,7 @@ class HRCCore:
     def _observe(self, obj, views=None) -> dict[str, np.ndarray]:
         if views is None:
             views = self._views()
-        anchors = self.cognition.next_anchors(obj.pos[:2], O.N_ANCHORS)
+        anchors = self.cognition.next_anchors(obj.pose2d, O.N_ANCHORS)[:, :2]
         partner_hold = float(all(g.held for g in self.human.grasps))
         g1_hold = float(all(g.held for g in self.g1_grasps))
         obs = {}
@@ -308,7 +308,7 @@ class HRCCore:
         dev = closest_on_path(self.cognition.path, obj.pos[:2])[2]
         self.tracks.dev_sum += dev
         self.tracks.dev_n += 1
-        replanned = self.cognition.update(self.t, views, obj.pos[:2])
+        replanned = self.cognition.update(self.t, views, obj.pose2d)
         if replanned:
             self.reward.reset(self.cognition.path, obj.pos[:2])
         terminated, truncated = self._judge(obj)
@@ -389,7 +389,7 @@ class HRCCore:
         g1s = self._states["g1"]
         info = {"t": self.t, "success": self.success, "failure": self.failure,
                 "anchors": self.cognition.anchors.tolist(), "anchor_provider": self.cognition.provider_ids,
-                "hand_force": self._hand_force["human"].tolist(), "reward_terms": terms, "replanned": replanned,
+                "hand_force": self._hand_force["human"].tolist(), "reward_terms": terms, "replanned": replanned, "cognition": self.cognition.info(),
                 "tilt_deg": math.degrees(obj.tilt), "balance_margin": float(getattr(g1s, "balance_margin", 0.0))}
         if self.done:
             info["episode"] = self._metrics(obj)
