@@ -4,10 +4,12 @@ it with OSQP on a sparsity pattern fixed at setup (mink's build_ik / solve_ik sp
     minimise  ½ vᵀ H v + cᵀ v     subject to   G v ≤ h          v ∈ R^nv (nv = 35 for the G1)
 
 OSQP form: P = H (upper triangle, all n(n+1)/2 entries kept so that exact zeros never change the pattern),
-A = G (pattern = the non-zeros of G at setup; limits must keep a constant structure), l = −∞, u = h.
+A = the distinct rows of G up to sign, l ≤ A v ≤ u (pattern = the non-zeros of G at setup; limits must keep
+a constant structure, a later non-zero outside it raises `SolverFailure`).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,33 +27,58 @@ class QPProblem:
     c: np.ndarray
     G: np.ndarray
     h: np.ndarray
+    G_version: int = 0  #: bumped by build_qp whenever a limit returns a new G (its values may have changed)
 
 
 def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProblem | None = None) -> QPProblem:
     """Sum the tasks' objectives and stack the limits' inequalities at the configuration of `kin`.
 
-    damping [1/(unit²)]: Tikhonov term ½ λ‖v‖² that keeps H positive definite. `out`: a problem of the right
-    shapes to fill in place (no allocation of the big arrays each tick).
+    Equivalent to H = λI + Σ_t H_t, c = Σ_t c_t with (H_t, c_t) = t.objective(kin, dt); computed here as one
+    stacked product Jᵀ W J over all task rows (one BLAS call instead of one per task), with joint-diagonal
+    tasks (posture) added to the diagonal. damping λ: Tikhonov term ½λ‖v‖² that keeps H positive definite.
+    `out`: the problem returned by the previous call with the same tasks and limits, refilled in place.
     """
     nv = kin.model.nv
-    if out is None:
+    if out is None or getattr(out, "_rows", None) != sum(t.dim for t in tasks if not t.diagonal):
         Gs, hs = zip(*(lim.constraint(kin.q, dt) for lim in limits)) if limits else ((np.zeros((0, nv)),), (np.zeros(0),))
         out = QPProblem(np.zeros((nv, nv)), np.zeros(nv), np.vstack(Gs), np.concatenate(hs))
-    H, c = out.H, out.c
-    H[:] = 0.0
-    c[:] = 0.0
-    H.flat[:: nv + 1] = damping
-    for t in tasks:
-        Ht, ct = t.objective(kin, dt)
-        H += Ht
-        c += ct
+        m = sum(t.dim for t in tasks if not t.diagonal)
+        out._rows = m
+        out._J = np.zeros((m, nv))
+        out._r = np.zeros(m)
+        out._w = np.zeros(m)
+    J, r, w = out._J, out._r, out._w
     row = 0
+    diag = np.full(nv, damping)
+    c_diag = np.zeros(nv)
+    for t in tasks:
+        e, Jt = t.compute(kin)
+        if t.diagonal:
+            diag[6:] += t.weight
+            c_diag[6:] += t.weight * t.residual(e, dt)
+            continue
+        k = t.dim
+        J[row:row + k] = Jt
+        r[row:row + k] = t.residual(e, dt)
+        w[row:row + k] = t.weight
+        row += k
+    WJ = J * w[:, None]
+    np.matmul(J.T, WJ, out=out.H)
+    out.H.flat[:: nv + 1] += diag
+    np.matmul(WJ.T, r, out=out.c)
+    out.c += c_diag
+    row = 0
+    Gids = []
     for lim in limits:
         G, h = lim.constraint(kin.q, dt)
         m = len(h)
-        out.G[row:row + m] = G
+        if G is not getattr(out, "_Gsrc", {}).get(id(lim)):
+            out.G[row:row + m] = G
+            out.G_version += 1
+        Gids.append((id(lim), G))
         out.h[row:row + m] = h
         row += m
+    out._Gsrc = dict(Gids)
     return out
 
 
@@ -59,15 +86,17 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
 class OSQPSettings:
     """OSQP 1.x settings used by `QPSolver` (see osqp.org/docs/interfaces/solver_settings)."""
 
-    eps_abs: float = 1e-4  #: absolute tolerance (units of v, rad/s or m/s)
-    eps_rel: float = 1e-4  #: relative tolerance
+    eps_abs: float = 1e-3  #: absolute tolerance (units of v, rad/s or m/s: 1e-5 rad per 120 Hz tick)
+    eps_rel: float = 1e-3  #: relative tolerance
     max_iter: int = 400  #: ADMM iteration cap; hitting it is a failure
-    rho: float = 0.1  #: ADMM step size (start value)
+    rho: float = 0.01  #: ADMM step size (start value; 0.01 halved the p99 iteration count vs 0.1)
     adaptive_rho: bool = True  #: adapt rho (refactors the KKT matrix now and then); without it ADMM stalls
     #: when a joint velocity limit is active (P spans 5 decades)
     check_termination: int = 5  #: test convergence every k iterations
     polishing: bool = False  #: solution polishing (slow, rarely needed for IK)
     warm_starting: bool = True  #: start from the previous tick's primal/dual solution
+    scaling: int = 0  #: Ruiz equilibration iterations; 0 (off) makes update(Px=…) 3× cheaper (10 vs 31 µs)
+    #: and did not cost iterations on this problem
 
 
 class QPSolver:
@@ -78,6 +107,7 @@ class QPSolver:
     """
 
     ACCEPT = ("solved", "solved inaccurate")
+    _accept = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
 
     def __init__(self, settings: OSQPSettings | None = None):
         self.settings = settings or OSQPSettings()
@@ -86,27 +116,61 @@ class QPSolver:
         self.last_iter = 0
 
     def setup(self, problem: QPProblem) -> None:
-        n = problem.H.shape[0]
+        """Fix the sparsity: P = the full upper triangle of H; A = the distinct rows of G.
+
+        Rows of G that are equal or opposite (e.g. the joint position and velocity limits on one joint, both
+        ways) are merged into one two-sided OSQP row l ≤ a v ≤ u, u = min of the h of the rows equal to a,
+        l = −min of the h of the rows equal to −a. That halves the KKT system here (64 instead of 151 rows).
+        """
+        H, G = problem.H, problem.G
+        n = H.shape[0]
         # P: full upper triangle, CSC order = (col j, rows 0..j) = H[tril_indices] by symmetry
         self._pidx = np.tril_indices(n)
+        self._plin = np.ravel_multi_index(self._pidx, (n, n))
         rows, cols = self._pidx[1], self._pidx[0]
-        P = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
-        P.sort_indices()
-        self._amask = problem.G != 0.0
-        ar, ac = np.nonzero(self._amask.T)  # ac = rows of G, column-major order
+        P = sp.csc_matrix((H[self._pidx], (rows, cols)), shape=(n, n))
+        # group the rows of G by their direction up to sign (first non-zero positive)
+        keys, plus, minus = [], [], []
+        for i, g in enumerate(G):
+            nz = np.flatnonzero(g)
+            sign = 1.0 if len(nz) == 0 or g[nz[0]] > 0 else -1.0
+            key = (sign * g).tobytes()
+            if key not in keys:
+                keys.append(key)
+                plus.append([])
+                minus.append([])
+            k = keys.index(key)
+            (plus if sign > 0 else minus)[k].append(i)
+        m = len(h := problem.h)
+        width = max(1, max(len(x) for x in plus + minus)) if keys else 1
+        pad = lambda lists: np.array([x + [m] * (width - len(x)) for x in lists], dtype=np.intp).reshape(-1, width)
+        self._plus, self._minus = pad(plus), pad(minus)  # indices into [h, +inf]
+        self._rows = np.array([(plus[k] or minus[k])[0] for k in range(len(keys))], dtype=np.intp)
+        self._rsign = np.array([1.0 if plus[k] else -1.0 for k in range(len(keys))])
+        self._hext = np.empty(m + 1)
+        self._hext[m] = np.inf
+        A_dense = G[self._rows] * self._rsign[:, None] if len(keys) else np.zeros((0, n))
+        self._amask = A_dense != 0.0
+        ar, ac = np.nonzero(self._amask.T)  # column-major order of A's non-zeros
         self._aidx = (ac, ar)
-        A = sp.csc_matrix((problem.G[self._aidx], (ac, ar)), shape=problem.G.shape)
-        A.sort_indices()
-        assert A.nnz == len(ac) and P.nnz == len(rows)  # construction invariant, not a runtime check
-        self._l = np.full(len(problem.h), -np.inf)
+        A = sp.csc_matrix((A_dense[self._aidx], (ac, ar)), shape=A_dense.shape)
+        self._Gmask = G != 0.0
+        self._G_version = problem.G_version
+        l, u = self._bounds(h)
         s = self.settings
         self._solver = osqp.OSQP()
-        P.data[:] = problem.H[self._pidx]
-        self._solver.setup(P, problem.c, A, self._l, problem.h, verbose=False,
+        self._solver.setup(P, problem.c, A, l, u, verbose=False,
                            eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=s.max_iter, rho=s.rho,
                            adaptive_rho=s.adaptive_rho, check_termination=s.check_termination,
-                           polishing=s.polishing, warm_starting=s.warm_starting)
-        self._G_last = problem.G.copy()
+                           polishing=s.polishing, warm_starting=s.warm_starting, scaling=s.scaling)
+
+    def _bounds(self, h):
+        self._hext[:-1] = h
+        hx = self._hext
+        if self._plus.shape[1] == 2:  # the G1's case: two limits on each joint
+            return (-np.minimum(hx[self._minus[:, 0]], hx[self._minus[:, 1]]),
+                    np.minimum(hx[self._plus[:, 0]], hx[self._plus[:, 1]]))
+        return -hx[self._minus].min(axis=1), hx[self._plus].min(axis=1)
 
     def solve(self, problem: QPProblem) -> np.ndarray:
         """(n,) the minimiser v. Sets up on first call."""
@@ -114,19 +178,24 @@ class QPSolver:
             self.setup(problem)
             kw = {}
         else:
-            kw = dict(Px=problem.H[self._pidx], q=problem.c, u=problem.h)
-            if not np.array_equal(problem.G, self._G_last):
-                if problem.G[~self._amask].any():
+            l, u = self._bounds(problem.h)
+            kw = dict(Px=np.take(problem.H, self._plin), q=problem.c, l=l, u=u)
+            if problem.G_version != self._G_version:
+                if problem.G[~self._Gmask].any():
                     raise SolverFailure("constraint matrix left its setup sparsity pattern")
-                kw["Ax"] = problem.G[self._aidx]
-                self._G_last[:] = problem.G
-        if not (np.isfinite(problem.H).all() and np.isfinite(problem.c).all() and not np.isnan(problem.h).any()):
+                A_dense = problem.G[self._rows] * self._rsign[:, None]
+                kw["Ax"] = A_dense[self._aidx]
+                self._G_version = problem.G_version
+        # a NaN or inf anywhere in H or c makes the sum non-finite; h may hold +inf but never NaN
+        if not math.isfinite(problem.H.sum() + problem.c.sum()) or math.isnan(problem.h.sum()):
             raise SolverFailure("non-finite problem data")
         if kw:
+            if np.any(kw["l"] > kw["u"]):
+                raise SolverFailure("primal infeasible (a lower bound above its upper bound)")
             self._solver.update(**kw)
         res = self._solver.solve(raise_error=False)
         self.last_status = res.info.status
         self.last_iter = res.info.iter
-        if res.info.status not in self.ACCEPT or res.x is None or not np.isfinite(res.x).all():
+        if res.info.status_val not in self._accept or not math.isfinite(res.x.sum()):
             raise SolverFailure(res.info.status)
         return res.x

@@ -46,14 +46,20 @@ class CommandShaper:
     def step(self, dt: float) -> np.ndarray:
         """Advance by dt [s]; returns the shaped reference (11,) (a view, do not keep)."""
         e = self.target - self.value
-        # largest speed from which we can still stop at the target: v² = 2 a |e| (one tick of slack)
-        vstop = np.sqrt(2.0 * self.accel * np.abs(e)) - self.accel * dt
-        vdes = np.sign(e) * np.minimum(self.rate, np.maximum(vstop, 0.0))
-        # close enough to land exactly this tick
-        land = np.abs(e) <= np.abs(vdes) * dt + 1e-12
-        vdes = np.where(land, e / dt, vdes)
-        dv = np.clip(vdes - self.velocity, -self.accel * dt, self.accel * dt)
-        self.velocity += dv
-        self.velocity = np.where(land & (np.abs(self.velocity - e / dt) <= self.accel * dt + 1e-12), e / dt, self.velocity)
+        adt = self.accel * dt
+        # largest speed n·a·dt from which the discrete deceleration v, v − a dt, …, a dt still stops on
+        # the target: dt · a dt · n(n+1)/2 = |e|
+        n = 0.5 * (np.sqrt(1.0 + 8.0 * np.abs(e) / (adt * dt)) - 1.0)
+        vstop = adt * np.floor(n)
+        vdes = np.sign(e) * np.minimum(self.rate, vstop)
+        self.velocity += np.clip(vdes - self.velocity, -adt, adt)
+        # never step past the target
+        over = (self.velocity * e > 0) & (np.abs(self.velocity) * dt > np.abs(e))
+        self.velocity = np.where(over, e / dt, self.velocity)
         self.value += self.velocity * dt
+        # within one tick of rest at the target: land on it exactly
+        e = self.target - self.value
+        snap = (np.abs(e) <= adt * dt) & (np.abs(self.velocity) <= adt)
+        self.value = np.where(snap, self.target, self.value)
+        self.velocity = np.where(snap, 0.0, self.velocity)
         return self.value

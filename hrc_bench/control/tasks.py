@@ -47,25 +47,36 @@ class Kinematics:
 
 
 class Task:
-    """Base class: subclasses set `dim` and implement `error` and `jacobian`."""
+    """Base class: subclasses set `dim` and implement `compute` (error and Jacobian in one pass)."""
 
     dim: int = 0
+    diagonal = False  #: True when J = [0 | I] on the joints (build_qp's fast path)
 
     def __init__(self, weight, gain: float = 1.0):
         self.weight = np.broadcast_to(np.asarray(weight, float), (self.dim,)).copy()  # (dim,) [1/unit²]
         self.gain = float(gain)  # k: share of the error corrected per tick, (0, 1]
         self.feedforward = np.zeros(self.dim)  # v_ff: desired ė besides the correction [unit/s]
 
-    def error(self, kin: Kinematics) -> np.ndarray:  # (dim,)
+    def compute(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+        """(e (dim,), J (dim, nv)) at the configuration of kin (one pass, shared intermediates)."""
         raise NotImplementedError
 
-    def jacobian(self, kin: Kinematics) -> np.ndarray:  # (dim, nv)
-        raise NotImplementedError
+    def error(self, kin: Kinematics) -> np.ndarray:
+        """(dim,) task error e(q)."""
+        return self.compute(kin)[0]
+
+    def jacobian(self, kin: Kinematics) -> np.ndarray:
+        """(dim, nv) ∂e/∂q in the tangent space: ė = J v."""
+        return self.compute(kin)[1]
+
+    def residual(self, e: np.ndarray, dt: float) -> np.ndarray:
+        """(dim,) r = k e / dt − v_ff, so that the objective is ½‖W^½(J v + r)‖²."""
+        return self.gain * e / dt - self.feedforward
 
     def objective(self, kin: Kinematics, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """(H (nv, nv), c (nv,)) of ½‖W^½(J v + k e/dt − v_ff)‖², dt: [s] the tick period."""
-        J = self.jacobian(kin)
-        r = self.gain * self.error(kin) / dt - self.feedforward
+        e, J = self.compute(kin)
+        r = self.residual(e, dt)
         WJ = J * self.weight[:, None]
         return J.T @ WJ, WJ.T @ r
 
@@ -80,19 +91,17 @@ class FrameTask(Task):
         self.fid = model.getFrameId(frame)
         self.target = pin.SE3.Identity()
 
-    def error(self, kin):
-        M = kin.placement(self.fid)
-        E = M.rotation @ self.target.rotation.T
-        return np.concatenate([M.translation - self.target.translation, pin.log3(E)])
-
-    def jacobian(self, kin):
+    def compute(self, kin):
         M = kin.placement(self.fid)
         E = M.rotation @ self.target.rotation.T
         J = kin.frame_jacobian(self.fid)
+        e = np.empty(6)
+        e[:3] = M.translation - self.target.translation
+        e[3:] = pin.log3(E)
         out = np.empty_like(J)
         out[:3] = J[:3]
         out[3:] = (pin.Jlog3(E) @ E.T) @ J[3:]
-        return out
+        return e, out
 
 
 class PositionTask(Task):
@@ -105,11 +114,8 @@ class PositionTask(Task):
         self.fid = model.getFrameId(frame)
         self.target = np.zeros(3)
 
-    def error(self, kin):
-        return kin.placement(self.fid).translation - self.target
-
-    def jacobian(self, kin):
-        return kin.frame_jacobian(self.fid)[:3]
+    def compute(self, kin):
+        return kin.placement(self.fid).translation - self.target, kin.frame_jacobian(self.fid)[:3]
 
 
 class PlanarBaseTask(Task):
@@ -122,23 +128,20 @@ class PlanarBaseTask(Task):
         self.fid = model.getFrameId(frame)
         self.target = np.zeros(3)  # (x [m], y [m], yaw [rad]) world
 
-    def error(self, kin):
+    def compute(self, kin):
         M = kin.placement(self.fid)
         R = M.rotation
-        yaw = np.arctan2(R[1, 0], R[0, 0])
-        dyaw = (yaw - self.target[2] + np.pi) % (2 * np.pi) - np.pi
-        return np.array([M.translation[0] - self.target[0], M.translation[1] - self.target[1], dyaw])
-
-    def jacobian(self, kin):
-        R = kin.placement(self.fid).rotation
+        p = M.translation
+        r00, r10, r20 = R[0, 0], R[1, 0], R[2, 0]
+        dyaw = (np.arctan2(r10, r00) - self.target[2] + np.pi) % (2 * np.pi) - np.pi
+        e = np.array([p[0] - self.target[0], p[1] - self.target[1], dyaw])
         J = kin.frame_jacobian(self.fid)
-        n = R[0, 0] ** 2 + R[1, 0] ** 2
+        n = r00 * r00 + r10 * r10
         # d yaw = ω_z − (R00 R20 ω_x + R10 R20 ω_y) / n   (from Ṙ = [ω]× R)
-        a = np.array([-R[0, 0] * R[2, 0] / n, -R[1, 0] * R[2, 0] / n, 1.0])
         out = np.empty((3, J.shape[1]))
         out[:2] = J[:2]
-        out[2] = a @ J[3:]
-        return out
+        out[2] = J[5] - (r00 * r20 / n) * J[3] - (r10 * r20 / n) * J[4]
+        return e, out
 
 
 class UprightTask(Task):
@@ -150,16 +153,14 @@ class UprightTask(Task):
         super().__init__(weight, gain)
         self.fid = model.getFrameId(frame)
 
-    def error(self, kin):
+    def compute(self, kin):
         R = kin.placement(self.fid).rotation
-        return np.array([R[2, 0], R[2, 1]])
-
-    def jacobian(self, kin):
-        R = kin.placement(self.fid).rotation
-        Jw = kin.frame_jacobian(self.fid)[3:]
+        J = kin.frame_jacobian(self.fid)
         # d R2j = (ω × R[:, j])_z = ω_x R1j − ω_y R0j
-        A = np.array([[R[1, 0], -R[0, 0], 0.0], [R[1, 1], -R[0, 1], 0.0]])
-        return A @ Jw
+        out = np.empty((2, J.shape[1]))
+        out[0] = R[1, 0] * J[3] - R[0, 0] * J[4]
+        out[1] = R[1, 1] * J[3] - R[0, 1] * J[4]
+        return np.array([R[2, 0], R[2, 1]]), out
 
 
 class PitchTask(Task):
@@ -176,14 +177,13 @@ class PitchTask(Task):
     def pitch_of(R: np.ndarray) -> float:
         return float(-np.arcsin(np.clip(R[2, 0], -1.0, 1.0)))
 
-    def error(self, kin):
-        return np.array([self.pitch_of(kin.placement(self.fid).rotation) - self.target])
-
-    def jacobian(self, kin):
+    def compute(self, kin):
         R = kin.placement(self.fid).rotation
-        Jw = kin.frame_jacobian(self.fid)[3:]
-        s = -1.0 / np.sqrt(max(1.0 - R[2, 0] ** 2, 1e-9))
-        return (s * np.array([R[1, 0], -R[0, 0], 0.0]) @ Jw)[None, :]
+        J = kin.frame_jacobian(self.fid)
+        r20 = min(max(R[2, 0], -1.0), 1.0)
+        s = -1.0 / np.sqrt(max(1.0 - r20 * r20, 1e-9))
+        out = (s * R[1, 0]) * J[3] - (s * R[0, 0]) * J[4]
+        return np.array([-np.arcsin(r20) - self.target]), out[None, :]
 
 
 class ComHeightTask(Task):
@@ -195,11 +195,8 @@ class ComHeightTask(Task):
         super().__init__(weight, gain)
         self.target = 0.0  # [m]
 
-    def error(self, kin):
-        return np.array([kin.com[2] - self.target])
-
-    def jacobian(self, kin):
-        return kin.Jcom[2:3]
+    def compute(self, kin):
+        return np.array([kin.com[2] - self.target]), kin.Jcom[2:3]
 
 
 class PostureTask(Task):
@@ -212,11 +209,10 @@ class PostureTask(Task):
         self._J = np.zeros((self.dim, model.nv))
         self._J[:, 6:] = np.eye(self.dim)
 
-    def error(self, kin):
-        return kin.q[7:] - self.target
+    diagonal = True  #: build_qp adds weight to H's joint diagonal instead of stacking 29 rows
 
-    def jacobian(self, kin):
-        return self._J
+    def compute(self, kin):
+        return kin.q[7:] - self.target, self._J
 
     def objective(self, kin, dt):  # diagonal: skip the dense products
         nv = self._J.shape[1]

@@ -41,7 +41,7 @@ class WBCConfig:
     w_wrist: float = 50.0  #: each wrist position
     w_posture: float = 0.05  #: joint posture regularisation
     damping: float = 1e-4  #: Tikhonov ½λ‖v‖²
-    gain: float = 0.5  #: task gain k for every task but posture
+    gain: float = 0.2  #: task gain k for every task but posture (time constant dt/k ≈ 42 ms at 120 Hz)
     gain_posture: float = 0.1  #: posture task gain
     # --- hard limits ---
     joint_velocity_scale: float = 0.5  #: share of the URDF joint velocity limits (20–37 rad/s) allowed

@@ -1,0 +1,64 @@
+"""QP layer: fixed sparsity across updates, agreement with a dense solve, and the failure path."""
+import numpy as np
+import pytest
+
+from hrc_bench.control import command as C
+from hrc_bench.control.qp import OSQPSettings, QPProblem, QPSolver
+from hrc_bench.control.wbc import G1WholeBodyController, WBCConfig
+from hrc_bench.errors import SolverFailure
+
+
+def _box_problem(H, c, lo, hi):
+    n = len(c)
+    G = np.vstack([np.eye(n), -np.eye(n)])
+    return QPProblem(H, c, G, np.concatenate([hi, -lo]))
+
+
+def test_pattern_survives_entries_that_were_zero_at_setup():
+    n = 4
+    H = np.eye(n)  # off-diagonal zeros at setup
+    s = QPSolver(OSQPSettings(eps_abs=1e-8, eps_rel=1e-8, max_iter=10000))
+    x = s.solve(_box_problem(H, -np.ones(n), -10 * np.ones(n), 10 * np.ones(n)))
+    np.testing.assert_allclose(x, np.ones(n), atol=1e-5)
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(n, n))
+    H2 = A @ A.T + np.eye(n)
+    c2 = rng.normal(size=n)
+    x = s.solve(_box_problem(H2, c2, -10 * np.ones(n), 10 * np.ones(n)))
+    np.testing.assert_allclose(x, np.linalg.solve(H2, -c2), atol=1e-4)
+
+
+def test_infeasible_bounds_raise_solver_failure():
+    n = 3
+    s = QPSolver()
+    s.solve(_box_problem(np.eye(n), np.zeros(n), -np.ones(n), np.ones(n)))
+    with pytest.raises(SolverFailure) as exc:
+        s.solve(_box_problem(np.eye(n), np.zeros(n), np.ones(n), -np.ones(n)))  # lo > hi
+    assert "infeasible" in exc.value.status
+
+
+def test_non_finite_data_raise_instead_of_returning_nan():
+    s = QPSolver()
+    prob = _box_problem(np.eye(2), np.array([np.nan, 0.0]), -np.ones(2), np.ones(2))
+    with pytest.raises(SolverFailure):
+        s.solve(prob)
+
+
+def test_controller_falls_back_to_holding_q_ref_when_the_qp_fails():
+    c = G1WholeBodyController(WBCConfig())
+    c.reset()
+    u = C.zeros()
+    u[C.HCOM], u[C.PITCH] = c.nominal
+    u[C.VX] = 0.5
+    c.set_command(u)
+    for _ in range(30):
+        c.tick()
+    assert c.qp_failures == 0
+    c.solver.settings.max_iter = 1  # takes effect at the next setup
+    c.solver.setup(c.problem)
+    q_before = c.q_ref.copy()
+    q = c.tick()
+    assert c.qp_failures == 1
+    np.testing.assert_array_equal(q, q_before)
+    assert np.all(c.v_ref == 0.0) and np.all(c.loco.v_body == 0.0)
+    assert np.isfinite(q).all()
