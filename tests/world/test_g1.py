@@ -1,0 +1,130 @@
+"""The G1 in PyBullet DIRECT: mass, reset, the scripted sequence's tracking errors, stepping, pull-back,
+balance and several clients in one process."""
+import numpy as np
+import pybullet as p
+import pytest
+
+from hrc_bench.control import command as C
+from hrc_bench.world.g1 import G1Robot
+from hrc_bench.world.g1_script import SCRIPT, make_world, run_script
+
+PHYSICS_DT = 1 / 240
+
+
+@pytest.fixture(scope="module")
+def world():
+    cid = make_world()
+    robot = G1Robot(cid)
+    yield cid, robot
+    p.disconnect(cid)
+
+
+@pytest.fixture(scope="module")
+def script_results(world):
+    cid, robot = world
+    robot.reset((0.0, 0.0, 0.0), robot.ctrl.default_wrists)
+    return {r.name + str(i): r for i, r in enumerate(run_script(robot, cid))}
+
+
+def test_total_mass_matches_pinocchio(world):
+    cid, robot = world
+    n = p.getNumJoints(robot.body_id, physicsClientId=cid)
+    mass = sum(p.getDynamicsInfo(robot.body_id, j, physicsClientId=cid)[0] for j in range(-1, n))
+    assert abs(mass - robot.ctrl.mass) < 1e-3
+    assert abs(robot.ctrl.mass - 33.34) < 0.01
+
+
+def test_reset_stands_with_the_hands_at_the_targets(world):
+    cid, robot = world
+    targets = robot.ctrl.default_wrists + np.array([[0.1, -0.03, 0.05], [0.1, 0.03, 0.05]])
+    robot.reset((1.0, -2.0, 0.7), targets)
+    s = robot.state()
+    np.testing.assert_allclose(s.base_xy, [1.0, -2.0], atol=1e-3)
+    assert abs(s.yaw - 0.7) < 1e-3
+    R = np.array([[np.cos(0.7), -np.sin(0.7)], [np.sin(0.7), np.cos(0.7)]])
+    world_t = targets.copy()
+    world_t[:, :2] = s.base_xy + targets[:, :2] @ R.T
+    assert np.abs(s.wrists - world_t).max() < 0.005
+    H, pitch = robot.nominal_posture()
+    assert abs(s.com_height - H) < 1e-3 and abs(s.torso_pitch - pitch) < 1e-3
+    # it stays there
+    for _ in range(120):
+        robot.pre_step(PHYSICS_DT)
+        p.stepSimulation(physicsClientId=cid)
+    assert np.abs(robot.state().wrists - world_t).max() < 0.01
+    lo, hi = robot.command_limits()
+    assert lo.shape == hi.shape == (C.DIM,) and np.all(lo < hi)
+    assert lo[C.VX] == -0.5 and hi[C.VX] == 1.0 and hi[C.VY] == 0.3 and hi[C.WZ] == 1.0
+
+
+def test_walking_velocities_track_within_10_percent(script_results):
+    moving = [r for r in script_results.values() if np.any(r.v_cmd != 0)]
+    assert len(moving) == 3
+    for r in moving:
+        assert r.v_rel_err < 0.10, (r.name, r.v_cmd, r.v_meas)
+
+
+@pytest.mark.parametrize("key", [ph.name + str(i) for i, ph in enumerate(SCRIPT)])
+def test_posture_and_wrists_track(script_results, key):
+    r = script_results[key]
+    assert r.com_err < 0.01, r
+    assert np.degrees(r.pitch_err) < 2.0, r
+    assert r.wrist_err < 0.02, r
+    assert r.qp_failures == 0
+    assert r.margin_min > 0.0
+
+
+def test_feet_step_rather_than_slide(script_results):
+    for r in script_results.values():
+        if np.any(r.v_cmd != 0):
+            assert r.foot_lift > 0.04, (r.name, r.foot_lift)
+
+
+def test_a_push_beyond_the_constraint_force_moves_the_robot_and_the_reference_follows(world):
+    cid, robot = world
+    robot.reset((0.0, 0.0, 0.0), robot.ctrl.default_wrists)
+    for _ in range(120):  # 0.5 s, 200 N beyond the base constraint's bound
+        robot.pre_step(PHYSICS_DT)
+        p.applyExternalForce(robot.body_id, -1, [-(robot.cfg.base_max_force + 200.0), 0, 0], [0, 0, 0],
+                             p.LINK_FRAME, physicsClientId=cid)
+        p.stepSimulation(physicsClientId=cid)
+    s = robot.state()
+    assert s.base_xy[0] < -0.2  # pushed back
+    gap = np.hypot(*(robot.ctrl.q_ref[:2] - s.base_xy))
+    # the reference did not wind up: at most the drift bound plus one WBC period of motion
+    assert gap < robot.cfg.base_max_drift + np.hypot(*s.base_vel_xy) * robot.ctrl.dt + 0.01
+
+
+def test_hand_forces_that_tip_the_robot_are_balance_lost(world):
+    cid, robot = world
+    robot.reset((0.0, 0.0, 0.0), robot.ctrl.default_wrists)
+    robot.set_hand_forces(np.array([[80.0, 0, 0], [80.0, 0, 0]]))  # pulled forward at ~0.7 m height
+    for k in range(60):
+        robot.pre_step(PHYSICS_DT)
+        p.stepSimulation(physicsClientId=cid)
+    s = robot.state()
+    assert s.balance_margin < 0 and s.balance_lost
+    robot.set_hand_forces(np.zeros((2, 3)))
+    for k in range(12):
+        robot.pre_step(PHYSICS_DT)
+        p.stepSimulation(physicsClientId=cid)
+    assert robot.state().balance_margin > 0 and not robot.state().balance_lost
+
+
+def test_two_clients_are_independent():
+    a, b = make_world(), make_world()
+    try:
+        ra, rb = G1Robot(a), G1Robot(b)
+        u = C.zeros()
+        u[C.HCOM], u[C.PITCH] = ra.nominal_posture()
+        u[C.VX] = 0.5
+        ra.set_command(u)
+        for _ in range(240):
+            for r, c in ((ra, a), (rb, b)):
+                r.pre_step(PHYSICS_DT)
+                p.stepSimulation(physicsClientId=c)
+        assert ra.state().base_xy[0] > 0.2
+        assert abs(rb.state().base_xy[0]) < 1e-3
+    finally:
+        p.disconnect(a)
+        p.disconnect(b)
