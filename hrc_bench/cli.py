@@ -1,0 +1,115 @@
+"""The ``hrc-bench`` command line: thin argparse adapters over the library.
+
+Each subcommand is one entry of ``COMMANDS``: ``name: (add_arguments(parser), run(args) -> exit code, help)``.
+Adding a subcommand is one line there. Heavy imports happen inside ``run`` so that ``--help`` stays fast.
+Exit codes: 0 success; 1 the command ran but found problems (episode errors, failed checks, bad records);
+2 a usage error (unknown name, bad option).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable
+
+from hrc_bench.errors import HRCError
+
+
+# ----------------------------------------------------------------------------------------------- evaluate
+def _evaluate_args(p: argparse.ArgumentParser) -> None:
+    from hrc_bench.evaluation.manifest import DEFAULT_BASE_SEED, DEFAULT_EPISODES_PER_SCENARIO
+
+    p.add_argument("--agent", required=True, help="registered agent name (group hrc_bench.agents) or module:factory")
+    p.add_argument("--checkpoint", default=None, help="checkpoint passed to the agent factory")
+    p.add_argument("--scenarios", default="all", help="'all' or a comma list: S11,S12,... (default: all)")
+    p.add_argument("--partners", default="test", choices=("test", "train"), help="partner split (default: test)")
+    p.add_argument("--episodes", type=int, default=DEFAULT_EPISODES_PER_SCENARIO,
+                   help=f"episodes per scenario (default: {DEFAULT_EPISODES_PER_SCENARIO})")
+    p.add_argument("--seed", type=int, default=DEFAULT_BASE_SEED, help="manifest base seed (default: the protocol's)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes / Ray actors; 0 = in this process")
+    p.add_argument("--backend", default="local", choices=("local", "ray"))
+    p.add_argument("--ray-address", default=None, help="ray.init(address=...); default: a local Ray")
+    p.add_argument("--anchors", default="oracle", help="anchor provider (oracle, straight, vision, vlm)")
+    p.add_argument("--out", default=None, help="output folder (default: runs/eval/<agent>-<anchors>)")
+    p.add_argument("--record", type=int, default=0, metavar="N", help="write MP4 videos of the first N episodes")
+    p.add_argument("--act-timeout", type=float, default=10.0, help="watchdog per act() call [s] (default 10)")
+    p.add_argument("--episode-timeout", type=float, default=600.0, help="hard limit per episode [s] (default 600)")
+    p.add_argument("--retry-errors", action="store_true", help="on resume, rerun episodes logged as errors")
+    p.add_argument("--train-seed", type=int, default=None, help="the checkpoint's training seed (leaderboard IQM)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _evaluate(a: argparse.Namespace) -> int:
+    from hrc_bench.evaluation.runner import EvalConfig, evaluate, summary
+
+    out = a.out or f"runs/eval/{a.agent.replace(':', '_').replace('/', '_')}-{a.anchors}"
+    cfg = EvalConfig(agent=a.agent, checkpoint=a.checkpoint, scenarios=a.scenarios, split=a.partners,
+                     episodes=a.episodes, base_seed=a.seed, anchors=a.anchors, workers=a.workers,
+                     backend=a.backend, ray_address=a.ray_address, out=out, record=a.record,
+                     act_timeout_s=a.act_timeout, episode_timeout_s=a.episode_timeout,
+                     retry_errors=a.retry_errors, train_seed=a.train_seed)
+    result = evaluate(cfg, progress=not a.no_progress)
+    print(summary(result))
+    return result.exit_code
+
+
+# -------------------------------------------------------------------------------------------- leaderboard
+def _leaderboard_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--dir", default="leaderboard", help="folder of result records (default: leaderboard)")
+    p.add_argument("--strict", action="store_true", help="exit 1 when any record is invalid")
+
+
+def _leaderboard(a: argparse.Namespace) -> int:
+    from hrc_bench.evaluation.leaderboard import render
+
+    rep = render(a.dir)
+    print(f"{len(rep.records)} record(s) rendered → {rep.readme} and {rep.html}")
+    for path, reason in rep.bad:
+        print(f"invalid record {path}: {reason}", file=sys.stderr)
+    return 1 if (rep.bad and a.strict) else 0
+
+
+# -------------------------------------------------------------------------------------------- check-agent
+def _check_agent_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("name", help="registered agent name or module:factory")
+    p.add_argument("--checkpoint", default=None)
+    p.add_argument("--scenario", default="HRC-S11-v0")
+    p.add_argument("--steps", type=int, default=8)
+    p.add_argument("--seed", type=int, default=0)
+
+
+def _check_agent(a: argparse.Namespace) -> int:
+    from hrc_bench.evaluation.check_agent import check_agent
+
+    rep = check_agent(a.name, a.scenario, checkpoint=a.checkpoint, steps=a.steps, seed=a.seed)
+    print(rep)
+    return 0 if rep.ok else 1
+
+
+COMMANDS: dict[str, tuple[Callable, Callable, str]] = {
+    "evaluate": (_evaluate_args, _evaluate, "evaluate an agent on the fixed protocol"),
+    "leaderboard": (_leaderboard_args, _leaderboard, "validate records and render leaderboard/README.md and index.html"),
+    "check-agent": (_check_agent_args, _check_agent, "check an agent plugin before submitting it"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="hrc-bench", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (add_arguments, run, help_) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_, description=help_)
+        add_arguments(p)
+        p.set_defaults(_run=run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args._run(args))
+    except (HRCError, ValueError) as exc:
+        print(f"hrc-bench {args.command}: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

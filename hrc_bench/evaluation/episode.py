@@ -1,0 +1,246 @@
+"""One evaluation episode, the unit of work that every backend (in-process, worker pool, Ray) runs.
+
+``EpisodeWorker`` holds what a worker keeps between episodes: the loaded agent and the last envs it built
+(reused while the scenario and partner stay the same). ``EpisodeWorker.run(spec)`` never raises for a
+problem of the agent or the env: it returns an entry with ``"error"`` set instead.
+
+The env factory seam: ``env_factory(spec, *, learners, anchors, render_mode) -> pettingzoo.ParallelEnv``.
+The default builds ``hrc_bench.parallel_env(spec.scenario_id, human=spec.partner["model"],
+human_params=spec.partner["params"], anchors=anchors, learners=learners, render_mode=render_mode)``.
+"""
+from __future__ import annotations
+
+import importlib
+import math
+import signal
+import threading
+import time
+import traceback
+from collections import OrderedDict
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from hrc_bench.errors import ActionError, HRCError
+from hrc_bench.evaluation.manifest import EpisodeSpec
+
+ACTION_DIM = 11
+METRIC_KEYS = ("success", "failure", "duration_s", "tilt_rate_deg_s", "max_tilt_deg", "drop",
+               "mean_hand_force_n", "peak_hand_force_n", "path_deviation_m", "final_pos_error_m",
+               "final_yaw_error_deg", "steps")
+
+
+class AgentTimeout(HRCError, TimeoutError):
+    """The agent's ``act()`` (or ``reset()``) took longer than the watchdog allows."""
+
+
+def default_env_factory(spec: EpisodeSpec, *, learners: tuple[str, ...], anchors: str,
+                        render_mode: str | None = None):
+    import hrc_bench
+
+    return hrc_bench.parallel_env(spec.scenario_id, human=spec.partner["model"],
+                                  human_params=spec.partner.get("params") or None, anchors=anchors,
+                                  learners=tuple(learners), render_mode=render_mode)
+
+
+def load_agent(ref: str, checkpoint: str | None = None):
+    """Build an agent from a registered name (group ``hrc_bench.agents``) or a ``"module:attr"`` factory."""
+    if ":" in ref:
+        mod, _, attr = ref.partition(":")
+        factory = getattr(importlib.import_module(mod), attr)
+    else:
+        from hrc_bench import plugins
+
+        factory = plugins.load("agents", ref)
+    return factory(checkpoint=checkpoint)
+
+
+def clean(x: Any) -> Any:
+    """JSON-safe copy: numpy scalars → Python, non-finite floats → None, tuples → lists."""
+    if isinstance(x, dict):
+        return {str(k): clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return clean(x.tolist())
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(float(x)) else None
+    return x
+
+
+class _Watchdog:
+    """SIGALRM timer around one call (main thread only; elsewhere the backend's hard deadline applies)."""
+
+    def __init__(self, seconds: float | None, what: str):
+        self.seconds, self.what = seconds, what
+        self.active = bool(seconds) and threading.current_thread() is threading.main_thread() \
+            and hasattr(signal, "setitimer")
+
+    def _fire(self, signum, frame):
+        raise AgentTimeout(f"{self.what} did not return within {self.seconds:g} s")
+
+    def __enter__(self):
+        if self.active:
+            self._old = signal.signal(signal.SIGALRM, self._fire)
+            signal.setitimer(signal.ITIMER_REAL, self.seconds)
+        return self
+
+    def __exit__(self, *exc):
+        if self.active:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, self._old)
+        return False
+
+
+def validate_actions(actions: Any, expected: list[str]) -> dict[str, np.ndarray]:
+    """The agent's output as ``{agent: float32 (11,)}``; raises ActionError for anything else."""
+    if not isinstance(actions, dict):
+        raise ActionError(f"act() must return a dict keyed by agent, got {type(actions).__name__}")
+    missing = [a for a in expected if a not in actions]
+    if missing:
+        raise ActionError(f"act() returned no action for {missing}; expected keys {expected}")
+    out = {}
+    for a in expected:
+        try:
+            v = np.asarray(actions[a], dtype=np.float32)
+        except (TypeError, ValueError) as exc:
+            raise ActionError(f"action for {a!r} is not numeric: {exc}") from exc
+        if v.shape != (ACTION_DIM,):
+            raise ActionError(f"action for {a!r} has shape {v.shape}, expected ({ACTION_DIM},)")
+        if not np.all(np.isfinite(v)):
+            raise ActionError(f"action for {a!r} holds NaN or inf")
+        out[a] = v
+    return out
+
+
+class EpisodeWorker:
+    """Agent + env cache of one worker; ``run(spec)`` plays one episode and returns its log entry.
+
+    Args:
+        agent_ref: registered agent name or ``"module:attr"``. checkpoint: passed to the agent factory.
+        anchors: anchor provider name. env_factory: the seam above (None → the real env).
+        act_timeout_s: watchdog on each ``act()``/``reset()`` call [s]. record: episodes with
+        ``index < record`` are rendered to ``video_dir/<index>_<scenario>_<partner>.mp4``.
+    """
+
+    MAX_CACHED_ENVS = 2
+
+    def __init__(self, agent_ref: str, checkpoint: str | None = None, anchors: str = "oracle",
+                 env_factory: Callable | None = None, act_timeout_s: float | None = 10.0,
+                 record: int = 0, video_dir: str | None = None):
+        self.agent = load_agent(agent_ref, checkpoint)
+        self.controls = tuple(self.agent.controls)
+        self.anchors = anchors
+        self.env_factory = env_factory or default_env_factory
+        self.act_timeout_s = act_timeout_s
+        self.record, self.video_dir = int(record), video_dir
+        self._envs: OrderedDict[tuple, Any] = OrderedDict()
+
+    def _env(self, spec: EpisodeSpec, render_mode: str | None):
+        key = spec.env_key + (render_mode,)
+        describe = None
+        if key in self._envs:
+            self._envs.move_to_end(key)
+        else:
+            env = self.env_factory(spec, learners=self.controls, anchors=self.anchors, render_mode=render_mode)
+            self._envs[key] = env
+            while len(self._envs) > self.MAX_CACHED_ENVS:
+                _, old = self._envs.popitem(last=False)
+                try:
+                    old.close()
+                except Exception:
+                    pass
+            describe = env.describe() if hasattr(env, "describe") else None
+        return self._envs[key], key, describe
+
+    def _drop_env(self, key) -> None:
+        env = self._envs.pop(key, None)
+        if env is not None:
+            try:
+                env.close()
+            except Exception:
+                pass
+
+    def run(self, spec: EpisodeSpec) -> dict:
+        entry: dict[str, Any] = {"index": spec.index, "scenario_id": spec.scenario_id, "episode": spec.episode,
+                                 "partner_id": spec.partner_id, "seed": spec.seed, "agent_seed": spec.agent_seed,
+                                 "start_perturbation": list(spec.start_perturbation), "error": None}
+        t0 = time.perf_counter()
+        decision_s: list[float] = []
+        stage, key, recorder = "env construction", None, None
+        try:
+            render = "rgb_array" if spec.index < self.record else None
+            env, key, describe = self._env(spec, render)
+            if describe is not None:
+                entry["env_describe"] = clean(describe)
+            stage = "env.reset"
+            obs, infos = env.reset(seed=spec.seed, options={"start_perturbation": list(spec.start_perturbation)})
+            stage = "agent.reset"
+            with _Watchdog(self.act_timeout_s, "agent.reset()"):
+                self.agent.reset(spec.agent_seed)
+            if render:
+                from hrc_bench.evaluation.video import VideoRecorder
+
+                recorder = VideoRecorder(Path(self.video_dir) / f"{spec.index:05d}_{spec.scenario_id}_"
+                                         f"{spec.partner_id}.mp4")
+                recorder.add(env.render())
+            episode = None
+            live = [a for a in env.agents]
+            while live:
+                stage = "agent.act"
+                ts = time.perf_counter()
+                with _Watchdog(self.act_timeout_s, "agent.act()"):
+                    raw = self.agent.act({a: obs[a] for a in live})
+                decision_s.append(time.perf_counter() - ts)
+                actions = validate_actions(raw, live)
+                stage = "env.step"
+                obs, _, terms, truncs, infos = env.step(actions)
+                if recorder is not None:
+                    recorder.add(env.render())
+                for a in list(infos):
+                    if isinstance(infos[a], dict) and "episode" in infos[a]:
+                        episode = infos[a]["episode"]
+                live = [a for a in live if not (terms.get(a, False) or truncs.get(a, False))]
+            if episode is None:
+                raise HRCError("the episode ended without infos[agent]['episode'] (env contract)")
+            entry.update({k: clean(episode.get(k)) for k in METRIC_KEYS})
+        except Exception as exc:  # the run goes on; the episode is an error
+            entry["error"] = f"{stage}: {type(exc).__name__}: {exc}"
+            entry["traceback"] = traceback.format_exc(limit=6)[-2000:]
+            if isinstance(exc, AgentTimeout):
+                entry["_replace_worker"] = True  # a hung agent is not trusted with another episode
+            if key is not None:
+                self._drop_env(key)  # an env that raised mid-episode is not reused
+        finally:
+            if recorder is not None:
+                try:
+                    entry["video"] = recorder.close()
+                except Exception as exc:
+                    entry["video_error"] = f"{type(exc).__name__}: {exc}"
+        if entry["error"] is not None:
+            entry.update({k: None for k in METRIC_KEYS})
+            entry["success"] = False
+        entry["wall_s"] = round(time.perf_counter() - t0, 4)
+        entry["decision_ms_mean"] = round(1e3 * float(np.mean(decision_s)), 3) if decision_s else None
+        entry["decision_ms_max"] = round(1e3 * float(np.max(decision_s)), 3) if decision_s else None
+        return entry
+
+    def close(self) -> None:
+        for key in list(self._envs):
+            self._drop_env(key)
+
+
+def error_entry(spec: EpisodeSpec, message: str) -> dict:
+    """The log entry of an episode whose worker hung or died (no metrics)."""
+    entry = {"index": spec.index, "scenario_id": spec.scenario_id, "episode": spec.episode,
+             "partner_id": spec.partner_id, "seed": spec.seed, "agent_seed": spec.agent_seed,
+             "start_perturbation": list(spec.start_perturbation), "error": message,
+             "wall_s": None, "decision_ms_mean": None, "decision_ms_max": None}
+    entry.update({k: None for k in METRIC_KEYS})
+    entry["success"] = False
+    return entry

@@ -1,0 +1,180 @@
+"""Result records: one JSON file per evaluation run, checked against the published schema.
+
+The schema is ``hrc_bench/evaluation/schema.json`` (package data), published as ``leaderboard/schema.json``
+(the two are kept byte-identical by a test). ``validate`` adds semantic checks that a schema cannot
+express: the aggregates must be what the episodes give.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import functools
+import importlib.metadata as md
+import json
+import subprocess
+from pathlib import Path
+
+from hrc_bench.errors import ResultFileError
+
+SCHEMA_PATH = Path(__file__).with_name("schema.json")
+RECORD_FORMAT = "hrc-bench-result/1"
+
+
+@functools.lru_cache(maxsize=1)
+def schema() -> dict:
+    return json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
+
+
+def git_commit() -> tuple[str, bool | None]:
+    """``(commit, dirty)`` of the checkout holding hrc_bench, or ``("unknown", None)``."""
+    here = Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10)
+        if rev.returncode != 0:
+            return "unknown", None
+        st = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                            capture_output=True, text=True, timeout=10)
+        return rev.stdout.strip(), bool(st.stdout.strip()) if st.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError):
+        return "unknown", None
+
+
+def package_version() -> str:
+    try:
+        return md.version("hrc-bench")
+    except md.PackageNotFoundError:
+        from hrc_bench import __version__
+
+        return __version__
+
+
+def agent_info(cfg, agent) -> dict:
+    """The ``"agent"`` block: name, versioned id, what it controls, its config and its checkpoint."""
+    from hrc_bench.evaluation.runner import file_sha256
+
+    dist = None
+    if ":" not in cfg.agent:
+        from hrc_bench import plugins
+
+        for p in plugins.info("agents"):
+            if p.name == cfg.agent:
+                dist = {"name": p.dist, "version": p.dist_version, "entry_point": p.target}
+    config = getattr(agent, "config", {}) or {}
+    train_seed = cfg.train_seed if cfg.train_seed is not None else config.get("train_seed")
+    from hrc_bench.evaluation.episode import clean
+
+    return {"name": cfg.agent, "id": str(agent.id), "controls": list(agent.controls), "config": clean(config),
+            "checkpoint": cfg.checkpoint, "checkpoint_sha256": file_sha256(cfg.checkpoint),
+            "train_seed": train_seed, "learned": bool(getattr(agent, "learned", not str(agent.id).startswith("robot-script"))),
+            "distribution": dist}
+
+
+def _scenario_meta(sid: str, describe: dict | None) -> dict:
+    """Category, carried flag and spec of a scenario: from the env's describe(), else the registered spec."""
+    spec = (describe or {}).get("scenario")
+    if not spec:
+        try:
+            from hrc_bench import plugins
+
+            spec = plugins.load("scenarios", sid).to_dict()
+        except Exception:
+            spec = {}
+    cat = spec.get("category") or {"1": "OSP", "2": "SCT", "3": "SLH"}.get(sid.split("-")[1][1:2], "?")
+    kind = (spec.get("object") or {}).get("kind")
+    carried = (kind != "cart") if kind else cat in ("SCT", "SLH")
+    return {"category": cat, "carried": carried, "spec": spec}
+
+
+EPISODE_KEYS = ("index", "scenario_id", "episode", "partner_id", "seed", "agent_seed", "start_perturbation",
+                "error", "success", "failure", "duration_s", "tilt_rate_deg_s", "max_tilt_deg", "drop",
+                "mean_hand_force_n", "peak_hand_force_n", "path_deviation_m", "final_pos_error_m",
+                "final_yaw_error_deg", "steps", "wall_s", "decision_ms_mean", "decision_ms_max")
+
+
+def build_record(cfg, manifest, episodes: list[dict], agent: dict) -> dict:
+    """The result record of a run from its config, manifest, logged episodes and agent block."""
+    from hrc_bench.evaluation import stats
+    from hrc_bench.evaluation.manifest import manifest_digest
+
+    describes: dict[str, dict] = {}
+    for e in episodes:
+        d = e.get("env_describe")
+        if d:
+            describes.setdefault(d.get("scenario_id") or e["scenario_id"], d)
+    scen_ids = sorted({s.scenario_id for s in manifest})
+    scenarios = {sid: _scenario_meta(sid, describes.get(sid)) for sid in scen_ids}
+    partners = {}
+    for s in manifest:
+        partners.setdefault(s.partner_id, {"model": s.partner.get("model"), "params": s.partner.get("params", {})})
+    versions = {}
+    for d in describes.values():
+        versions.update(d.get("versions") or {})
+    versions.setdefault("hrc_bench", package_version())
+    commit, dirty = git_commit()
+    per_scenario_digest = {sid: manifest_digest([s for s in manifest if s.scenario_id == sid]) for sid in scen_ids}
+    eps = []
+    for e in sorted(episodes, key=lambda e: e["index"]):
+        d = {k: e.get(k) for k in EPISODE_KEYS}
+        if e.get("video"):
+            d["video"] = e["video"]
+        eps.append(d)
+    rec = {
+        "format": RECORD_FORMAT,
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "agent": agent,
+        "anchors": cfg.anchors,
+        "split": cfg.split,
+        "package": {"name": "hrc-bench", "version": package_version(), "git_commit": commit, "git_dirty": dirty},
+        "versions": {k: str(v) for k, v in versions.items()},
+        "config": cfg.to_dict(),
+        "manifest": {"digest": manifest_digest(manifest), "per_scenario": per_scenario_digest,
+                     "episodes_per_scenario": cfg.episodes, "base_seed": cfg.base_seed, "count": len(manifest)},
+        "scenarios": scenarios,
+        "partners": partners,
+        "env": {sid: {k: v for k, v in d.items() if k != "scenario"} for sid, d in sorted(describes.items())},
+        "complete": len(eps) == len(manifest),
+        "episodes": eps,
+        "aggregates": stats.aggregate_record(eps, {s: m["category"] for s, m in scenarios.items()}),
+    }
+    from hrc_bench.evaluation.episode import clean
+
+    return clean(rec)
+
+
+def validate(record: dict, path: str | None = None) -> None:
+    """Raise ResultFileError (naming the path and the first problem) unless ``record`` is a valid record."""
+    import jsonschema
+
+    where = f"{path}: " if path else ""
+    validator = jsonschema.Draft202012Validator(schema())
+    errors = sorted(validator.iter_errors(record), key=lambda e: list(e.absolute_path))
+    if errors:
+        e = errors[0]
+        loc = "/".join(str(p) for p in e.absolute_path) or "(top level)"
+        more = f" (+{len(errors) - 1} more)" if len(errors) > 1 else ""
+        raise ResultFileError(f"{where}schema violation at {loc}: {e.message}{more}")
+    from hrc_bench.evaluation import stats
+
+    cats = {s: m["category"] for s, m in record["scenarios"].items()}
+    again = stats.aggregate_record(record["episodes"], cats)
+    for sid, a in again["scenarios"].items():
+        stored = record["aggregates"]["scenarios"].get(sid)
+        if stored is None or stored["n"] != a["n"] or stored["n_success"] != a["n_success"]:
+            raise ResultFileError(f"{where}aggregates of {sid} do not match its episodes "
+                                  f"(stored {stored and stored['n_success']}/{stored and stored['n']}, "
+                                  f"episodes give {a['n_success']}/{a['n']})")
+    idx = [e["index"] for e in record["episodes"]]
+    if len(set(idx)) != len(idx):
+        raise ResultFileError(f"{where}duplicate episode indices")
+
+
+def load(path: str | Path) -> dict:
+    """Read and validate one record file; raises ResultFileError with the path and the reason."""
+    path = Path(path)
+    try:
+        rec = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ResultFileError(f"{path}: not readable JSON: {exc}") from exc
+    if not isinstance(rec, dict):
+        raise ResultFileError(f"{path}: a record must be a JSON object")
+    validate(rec, str(path))
+    return rec

@@ -1,0 +1,353 @@
+"""``hrc-bench evaluate``: run an agent over the fixed episode manifest and write a result record.
+
+Pipeline: ``EvalConfig`` → ``build_manifest`` → skip what ``<out>/episodes.jsonl`` already holds → run the
+rest on a backend (``workers=0``: in this process; ``local``: a pool of spawned worker processes, one env
+per worker reused across episodes; ``ray``: the same worker as Ray actors) → append each finished episode
+to the log → aggregate → validate → write ``<out>/result.json`` atomically.
+
+Failure handling. The agent's ``reset()``/``act()`` run under a watchdog (``act_timeout_s``, SIGALRM in
+the worker); a timeout, an exception, or a bad action (wrong keys/shape, NaN, or a ValueError from the
+env) makes that episode an error, the worker is replaced after a timeout, and the run goes on. Each
+episode also has a hard wall-clock limit (``episode_timeout_s``) enforced from the parent: a worker past
+it is killed and replaced. A worker process that dies marks its episode as an error. Errors count as
+failures in SR, appear as ``"error"`` in the failure breakdown, and make ``evaluate`` exit non-zero.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import sys
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from multiprocessing.connection import wait as mp_wait
+from pathlib import Path
+from typing import Callable
+
+from hrc_bench.errors import HRCError, ResultFileError
+from hrc_bench.evaluation.episode import EpisodeWorker, error_entry, load_agent
+from hrc_bench.evaluation.log import EpisodeLog, atomic_write_json
+from hrc_bench.evaluation.manifest import (DEFAULT_BASE_SEED, DEFAULT_EPISODES_PER_SCENARIO, EpisodeSpec,
+                                           build_manifest, manifest_digest, resolve_scenarios)
+
+
+class EvaluationError(HRCError, RuntimeError):
+    """The evaluation itself could not run (e.g. the agent does not load in a worker)."""
+
+
+@dataclass
+class EvalConfig:
+    """Everything that defines one evaluation run; written, resolved, into the result record."""
+
+    agent: str                               #: registered agent name, or "module:factory"
+    checkpoint: str | None = None            #: passed to the agent factory
+    scenarios: tuple[str, ...] | str = "all"  #: "all", "S11,S12" or a tuple of ids
+    split: str = "test"                      #: partner split
+    episodes: int = DEFAULT_EPISODES_PER_SCENARIO  #: episodes per scenario
+    base_seed: int = DEFAULT_BASE_SEED       #: root of the manifest's SeedSequence
+    anchors: str = "oracle"                  #: anchor provider ("straight", "oracle", "vision", "vlm")
+    workers: int = 1                         #: worker processes / actors (0: run in this process)
+    backend: str = "local"                   #: "local" or "ray"
+    ray_address: str | None = None           #: ray.init(address=...); None starts a local Ray
+    out: str = "runs/eval"                   #: output folder (log, result.json, videos/)
+    record: int = 0                          #: write MP4 videos of the first N episodes
+    act_timeout_s: float = 10.0              #: watchdog on each act()/reset() call [s]
+    episode_timeout_s: float = 600.0         #: hard wall-clock limit of one episode [s]
+    retry_errors: bool = False               #: on resume, rerun episodes logged as errors
+    train_seed: int | None = None            #: the checkpoint's training seed (leaderboard IQM)
+
+    def resolved(self) -> "EvalConfig":
+        if self.backend not in ("local", "ray"):
+            from hrc_bench.errors import UnknownNameError
+
+            raise UnknownNameError("backend", self.backend, ("local", "ray"))
+        if self.episodes < 1 or self.workers < 0:
+            raise ValueError("episodes must be >= 1 and workers >= 0")
+        return dataclasses.replace(self, scenarios=resolve_scenarios(self.scenarios))
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["scenarios"] = list(d["scenarios"]) if not isinstance(d["scenarios"], str) else d["scenarios"]
+        return d
+
+
+@dataclass
+class EvalResult:
+    record: dict
+    path: Path
+    errors: int
+    ran: int                 #: episodes run by this call (the rest came from the log)
+    skipped: int             #: episodes already in the log
+
+    @property
+    def exit_code(self) -> int:
+        return 1 if self.errors else 0
+
+
+def file_sha256(path: str | None) -> str | None:
+    """SHA-256 of a checkpoint file, or of a folder's files (sorted relative paths and contents)."""
+    if not path:
+        return None
+    p = Path(path)
+    if not p.exists():
+        return None
+    h = hashlib.sha256()
+    files = [p] if p.is_file() else sorted(q for q in p.rglob("*") if q.is_file())
+    for q in files:
+        if p.is_dir():
+            h.update(str(q.relative_to(p)).encode())
+        with open(q, "rb") as f:
+            for chunk in iter(lambda: f.read(1 << 20), b""):
+                h.update(chunk)
+    return h.hexdigest()
+
+
+# --------------------------------------------------------------------------------------------- local pool
+def _worker_main(conn, init_kwargs: dict) -> None:
+    """Body of one spawned worker process: build the agent once, then play the episodes it is sent."""
+    try:
+        worker = EpisodeWorker(**init_kwargs)
+    except BaseException as exc:
+        conn.send(("fatal", f"{type(exc).__name__}: {exc}"))
+        return
+    conn.send(("ready", None))
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            break
+        if msg is None:
+            break
+        conn.send(("done", worker.run(EpisodeSpec.from_dict(msg))))
+    worker.close()
+
+
+class _Slot:
+    def __init__(self, ctx, init_kwargs: dict, startup_timeout_s: float):
+        self.conn, child = ctx.Pipe(duplex=True)
+        self.proc = ctx.Process(target=_worker_main, args=(child, init_kwargs), daemon=True)
+        self.proc.start()
+        child.close()
+        self.ready = False
+        self.spec: EpisodeSpec | None = None
+        self.deadline = time.monotonic() + startup_timeout_s
+
+    def kill(self) -> None:
+        if self.proc.is_alive():
+            self.proc.kill()
+        self.proc.join(5)
+        self.conn.close()
+
+    def stop(self) -> None:
+        try:
+            self.conn.send(None)
+        except (OSError, BrokenPipeError):
+            pass
+        self.proc.join(5)
+        self.kill()
+
+
+class LocalPool:
+    """K spawned worker processes, each with its own pipe, so that one episode's worker can be killed."""
+
+    def __init__(self, workers: int, init_kwargs: dict, episode_timeout_s: float,
+                 startup_timeout_s: float = 300.0, start_method: str = "spawn"):
+        self.n, self.init_kwargs = max(1, workers), init_kwargs
+        self.episode_timeout_s, self.startup_timeout_s = episode_timeout_s, startup_timeout_s
+        self.ctx = mp.get_context(start_method)
+
+    def run(self, specs: list[EpisodeSpec], on_result: Callable[[dict], None]) -> None:
+        pending = deque(specs)
+        slots = [_Slot(self.ctx, self.init_kwargs, self.startup_timeout_s) for _ in range(min(self.n, len(specs)))]
+
+        def replace(i: int) -> None:
+            slots[i].kill()
+            slots[i] = _Slot(self.ctx, self.init_kwargs, self.startup_timeout_s)
+
+        try:
+            while pending or any(s.spec is not None for s in slots):
+                for s in slots:
+                    if s.ready and s.spec is None and pending:
+                        s.spec = pending.popleft()
+                        s.conn.send(s.spec.to_dict())
+                        s.deadline = time.monotonic() + self.episode_timeout_s
+                timeout = max(0.0, min(s.deadline for s in slots if s.spec is not None or not s.ready)
+                              - time.monotonic())
+                ready = set(mp_wait([s.conn for s in slots] + [s.proc.sentinel for s in slots], timeout))
+                for i, s in enumerate(slots):
+                    if s.conn in ready or s.proc.sentinel in ready:
+                        msg = None
+                        try:
+                            if s.conn.poll():
+                                msg = s.conn.recv()
+                        except (EOFError, OSError):
+                            msg = None
+                        if msg is None and not s.proc.is_alive():
+                            s.proc.join(1)
+                            if s.spec is None:
+                                raise EvaluationError(f"a worker process died while starting (exit code "
+                                                      f"{s.proc.exitcode})")
+                            on_result(error_entry(s.spec, f"worker process died (exit code "
+                                                          f"{s.proc.exitcode}); worker replaced"))
+                            replace(i)
+                            continue
+                        if msg is None:
+                            continue
+                        kind, payload = msg
+                        if kind == "fatal":
+                            raise EvaluationError(f"the agent could not be built in a worker: {payload}")
+                        if kind == "ready":
+                            s.ready = True
+                        elif kind == "done":
+                            restart = payload.pop("_replace_worker", False)
+                            s.spec = None
+                            on_result(payload)
+                            if restart:
+                                replace(i)
+                now = time.monotonic()
+                for i, s in enumerate(slots):
+                    if now < s.deadline:
+                        continue
+                    if s.spec is not None:
+                        on_result(error_entry(s.spec, f"timeout: the episode exceeded the "
+                                                      f"{self.episode_timeout_s:g} s wall-clock limit; "
+                                                      f"worker killed and replaced"))
+                        replace(i)
+                    elif not s.ready:
+                        raise EvaluationError(f"a worker did not start within {self.startup_timeout_s:g} s")
+        finally:
+            for s in slots:
+                s.stop()
+
+
+class InProcess:
+    """workers=0: play the episodes in this process (for debugging; only the SIGALRM watchdog applies)."""
+
+    def __init__(self, init_kwargs: dict):
+        self.init_kwargs = init_kwargs
+
+    def run(self, specs: list[EpisodeSpec], on_result: Callable[[dict], None]) -> None:
+        worker = EpisodeWorker(**self.init_kwargs)
+        try:
+            for spec in specs:
+                entry = worker.run(spec)
+                if entry.pop("_replace_worker", False):
+                    worker.close()
+                    worker = EpisodeWorker(**self.init_kwargs)
+                on_result(entry)
+        finally:
+            worker.close()
+
+
+# --------------------------------------------------------------------------------------------- evaluate
+def _lock(cfg: EvalConfig, digest: str, agent_id: str) -> dict:
+    """What must match for a run to resume into an existing output folder."""
+    return {"agent": cfg.agent, "agent_id": agent_id, "checkpoint_sha256": file_sha256(cfg.checkpoint),
+            "anchors": cfg.anchors, "split": cfg.split, "manifest_digest": digest}
+
+
+def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: list[dict] | None = None,
+             progress: bool = True) -> EvalResult:
+    """Run (or resume) one evaluation and write ``<cfg.out>/result.json``.
+
+    Args:
+        cfg: the run's configuration.
+        env_factory: ``f(spec, *, learners, anchors, render_mode) -> ParallelEnv`` (picklable for the
+            process and Ray backends); None builds the real env.
+        partners: the split's partner list (None: ``hrc_bench.humans.splits.partners(cfg.split)``).
+        progress: show a tqdm progress bar on stderr.
+
+    Raises:
+        ResultFileError: ``cfg.out`` holds a run of a different agent, checkpoint or manifest.
+        EvaluationError: the agent could not be built in a worker.
+    """
+    from hrc_bench.evaluation import records
+
+    cfg = cfg.resolved()
+    manifest = build_manifest(cfg.scenarios, cfg.split, cfg.episodes, cfg.base_seed, partners=partners)
+    digest = manifest_digest(manifest)
+    agent = load_agent(cfg.agent, cfg.checkpoint)  # fail early, in this process, on a bad name
+    agent_info = records.agent_info(cfg, agent)
+
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    lock = _lock(cfg, digest, agent_info["id"])
+    lock_path = out / "run.json"
+    if lock_path.exists():
+        old = json.loads(lock_path.read_text())
+        diff = sorted(k for k in lock if old.get(k) != lock[k])
+        if diff:
+            raise ResultFileError(f"{out} holds a different run (differs in {', '.join(diff)}); "
+                                  f"use another --out or delete that folder")
+    else:
+        atomic_write_json(lock_path, lock)
+
+    log = EpisodeLog(out / "episodes.jsonl")
+    logged = log.read()
+    done = {i for i, e in logged.items() if i < len(manifest) and (e.get("error") is None or not cfg.retry_errors)}
+    todo = [s for s in manifest if s.index not in done]
+    todo.sort(key=lambda s: (s.env_key, s.index))  # consecutive episodes reuse a worker's env
+
+    init_kwargs = dict(agent_ref=cfg.agent, checkpoint=cfg.checkpoint, anchors=cfg.anchors,
+                       env_factory=env_factory, act_timeout_s=cfg.act_timeout_s, record=cfg.record,
+                       video_dir=str(out / "videos"))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(manifest), initial=len(manifest) - len(todo), desc=f"evaluate {agent_info['id']}",
+                   unit="ep", file=sys.stderr, dynamic_ncols=True)
+    n_err = 0
+
+    def on_result(entry: dict) -> None:
+        nonlocal n_err
+        log.append(entry)
+        n_err += entry.get("error") is not None
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(errors=n_err)
+
+    try:
+        if todo:
+            if cfg.backend == "ray":
+                from hrc_bench.evaluation.ray_backend import RayPool
+
+                RayPool(cfg.workers, init_kwargs, cfg.episode_timeout_s, address=cfg.ray_address).run(todo, on_result)
+            elif cfg.workers == 0:
+                InProcess(init_kwargs).run(todo, on_result)
+            else:
+                LocalPool(cfg.workers, init_kwargs, cfg.episode_timeout_s).run(todo, on_result)
+    finally:
+        if bar is not None:
+            bar.close()
+
+    entries = log.read()
+    episodes = [entries[s.index] for s in manifest if s.index in entries]
+    record = records.build_record(cfg, manifest, episodes, agent_info)
+    records.validate(record)
+    path = out / "result.json"
+    atomic_write_json(path, record)
+    return EvalResult(record=record, path=path, errors=sum(e.get("error") is not None for e in episodes),
+                      ran=len(todo), skipped=len(manifest) - len(todo))
+
+
+def summary(result: EvalResult) -> str:
+    """Human-readable end-of-run summary."""
+    rec = result.record
+    agg = rec["aggregates"]
+    lines = [f"{rec['agent']['id']} · anchors={rec['anchors']} · {len(rec['episodes'])} episodes "
+             f"({result.ran} run now, {result.skipped} from the log) → {result.path}"]
+    for sid, a in agg["scenarios"].items():
+        lo, hi = a["sr_ci95"] if a["sr_ci95"] else (float("nan"), float("nan"))
+        g = f"Γ {a['gamma_mean']:.1f}s" if a["gamma_mean"] is not None else "Γ --"
+        lines.append(f"  {sid}: SR {100 * a['sr']:5.1f}% [{100 * lo:.1f}, {100 * hi:.1f}]  {g}  "
+                     f"errors {a['n_error']}  failures {a['failures']}")
+    o = agg["overall"]
+    lines.append(f"  overall: SR {100 * o['sr']:.1f}%  errors {o['n_error']}")
+    if result.errors:
+        lines.append(f"{result.errors} episode(s) ended in an error; first: "
+                     + next(e["error"] for e in rec["episodes"] if e.get("error")))
+    return "\n".join(lines)
