@@ -6,6 +6,7 @@ deterministically from the reset seed and the actions.
 """
 from __future__ import annotations
 
+import json
 import os
 import signal
 import time
@@ -21,7 +22,8 @@ PARTNERS = [{"model": "follower", "params": {"gain": 1.0}, "id": "follower-test-
 class FakeEnv:
     metadata = {"name": "fake", "render_modes": ["rgb_array"]}
 
-    def __init__(self, scenario_id, partner, learners, anchors, render_mode=None, step_sleep=0.0):
+    def __init__(self, scenario_id, partner, learners, anchors, render_mode=None, step_sleep=0.0, reset_log=None):
+        self.reset_log = reset_log
         self.scenario_id, self.partner, self.anchors = scenario_id, partner, anchors
         self.possible_agents = list(learners)
         self.agents: list[str] = []
@@ -36,6 +38,9 @@ class FakeEnv:
         self.seed, self.t, self.acc = int(seed or 0), 0, 0.0
         self.pert = list((options or {}).get("start_perturbation", [0, 0, 0]))
         self.agents = list(self.possible_agents)
+        if self.reset_log:
+            with open(self.reset_log, "a") as f:
+                f.write(json.dumps([self.scenario_id, self.partner["id"], self.seed, self.pert]) + "\n")
         return self._obs(), {a: {"t": 0.0} for a in self.agents}
 
     def step(self, actions):
@@ -84,11 +89,11 @@ class FakeEnv:
 class FakeEnvFactory:
     """The ``env_factory`` seam: picklable, so it crosses into spawned workers."""
 
-    def __init__(self, step_sleep: float = 0.0):
-        self.step_sleep = step_sleep
+    def __init__(self, step_sleep: float = 0.0, reset_log: str | None = None):
+        self.step_sleep, self.reset_log = step_sleep, reset_log
 
     def __call__(self, spec, *, learners, anchors, render_mode=None):
-        return FakeEnv(spec.scenario_id, spec.partner, learners, anchors, render_mode, self.step_sleep)
+        return FakeEnv(spec.scenario_id, spec.partner, learners, anchors, render_mode, self.step_sleep, self.reset_log)
 
 
 class ZeroAgent:

@@ -1,0 +1,117 @@
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from _eval_fakes import PARTNERS
+
+from hrc_bench.errors import ResultFileError
+from hrc_bench.evaluation import leaderboard, records
+from hrc_bench.evaluation.manifest import build_manifest
+from hrc_bench.evaluation.runner import EvalConfig
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER_S11 = {"robot-script-v0": 65.4, "happo-v0": 83.6, "hatrpo-v0": 87.9, "pcgrad-v0": 87.7}
+
+
+def make_record(agent_id, sr_by_scenario, n=1000, anchors="oracle", train_seed=None):
+    """A valid record whose episodes give exactly the requested SR (percent) per scenario."""
+    cfg = EvalConfig(agent=agent_id.rsplit("-v", 1)[0], scenarios=",".join(sr_by_scenario), episodes=n,
+                     anchors=anchors, train_seed=train_seed).resolved()
+    manifest = build_manifest(cfg.scenarios, "test", n, partners=PARTNERS)
+    eps = []
+    for s in manifest:
+        ok = s.episode < round(sr_by_scenario[s.scenario_id.split("-")[1]] * n / 100)
+        eps.append({"index": s.index, "scenario_id": s.scenario_id, "episode": s.episode, "partner_id": s.partner_id,
+                    "seed": s.seed, "agent_seed": s.agent_seed, "start_perturbation": list(s.start_perturbation),
+                    "error": None, "success": ok, "failure": None if ok else "timeout", "duration_s": 30.0 + s.episode % 5,
+                    "tilt_rate_deg_s": None if s.scenario_id.startswith("HRC-S1") else 2.5, "max_tilt_deg": 4.0,
+                    "drop": False, "mean_hand_force_n": 10.0, "peak_hand_force_n": 25.0, "path_deviation_m": 0.1,
+                    "final_pos_error_m": 0.1, "final_yaw_error_deg": 3.0, "steps": 60})
+    agent = {"name": cfg.agent, "id": agent_id, "controls": ["g1"], "config": {}, "checkpoint": None,
+             "checkpoint_sha256": None, "train_seed": train_seed, "learned": not agent_id.startswith("robot-script"),
+             "distribution": None}
+    rec = records.build_record(cfg, manifest, eps, agent)
+    records.validate(rec)
+    return rec
+
+
+def write(folder, name, rec):
+    (folder / "results").mkdir(parents=True, exist_ok=True)
+    (folder / "results" / name).write_text(json.dumps(rec))
+
+
+def test_published_schema_is_the_package_schema():
+    assert (ROOT / "leaderboard" / "schema.json").read_bytes() == records.SCHEMA_PATH.read_bytes()
+
+
+def test_table_iii_arch_gain_from_the_papers_s11_numbers(tmp_path):
+    for aid, sr in PAPER_S11.items():
+        write(tmp_path, f"{aid}.json", make_record(aid, {"S11": sr}))
+    rep = leaderboard.render(tmp_path)
+    assert not rep.bad and len(rep.records) == 4
+    md = rep.readme.read_text()
+    row = next(line for line in md.splitlines() if line.startswith("| OSP | S11"))
+    assert row.rstrip(" |").endswith("+32.1 %") and "65.4 [" in row
+    assert md.index("robot-script-v0") < md.index("happo-v0")  # the baseline column comes first
+    assert (tmp_path / "plots" / "sr_by_category.png").exists() and "sr_by_category.png" in rep.html.read_text()
+
+
+def test_a_bad_record_is_reported_and_the_others_still_render(tmp_path):
+    write(tmp_path, "good.json", make_record("robot-script-v0", {"S11": 60.0, "S21": 50.0}, n=20))
+    bad = make_record("happo-v0", {"S11": 80.0}, n=20)
+    bad["episodes"][0]["success"] = "yes"
+    write(tmp_path, "bad-type.json", bad)
+    forged = make_record("pcgrad-v0", {"S11": 80.0}, n=20)
+    forged["aggregates"]["scenarios"]["HRC-S11-v0"]["n_success"] = 20
+    write(tmp_path, "forged.json", forged)
+    (tmp_path / "results" / "garbage.json").write_text("{not json")
+    with pytest.raises(ResultFileError, match="episodes/0/success"):
+        records.validate(bad)
+    rep = leaderboard.render(tmp_path)
+    reasons = dict(rep.bad)
+    assert set(reasons) == {"results/bad-type.json", "results/forged.json", "results/garbage.json"}
+    assert "schema violation at episodes/0/success" in reasons["results/bad-type.json"]
+    assert "do not match" in reasons["results/forged.json"]
+    md = rep.readme.read_text()
+    assert "robot-script-v0" in md and "results/bad-type.json" in md and "happo-v0 |" not in md
+
+
+def test_hostile_agent_name_is_escaped(tmp_path):
+    evil = "<script>alert('x')</script>|$\\frac{a}{b}$-v0"
+    write(tmp_path, "evil.json", make_record(evil, {"S11": 70.0, "S33": 40.0}, n=20))
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60.0, "S33": 30.0}, n=20))
+    broken = make_record("x-v0", {"S11": 10.0}, n=20)
+    broken["agent"]["id"] = "<img src=x onerror=alert(1)>"
+    write(tmp_path, "<b>broken<i>.json", broken)
+    rep = leaderboard.render(tmp_path)
+    for text in (rep.html.read_text(), rep.readme.read_text()):
+        assert "<script>" not in text and "<img src=x" not in text and "<b>broken" not in text
+        assert "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;&#124;" in text
+    assert len(rep.bad) == 1 and (tmp_path / "plots" / "gamma.png").exists()
+
+
+def test_ablation_table_iv_layout(tmp_path):
+    write(tmp_path, "full.json", make_record("pcgrad-v0", {"S33": 78.6}, n=500))
+    write(tmp_path, "straight.json", make_record("pcgrad-v0", {"S33": 10.0}, n=100, anchors="straight"))
+    write(tmp_path, "noskill.json", make_record("robot-script-v0", {"S33": 0.0}, n=100, anchors="vlm"))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    sec = md[md.index("Table IV"):]
+    assert "| full hierarchy | pcgrad-v0 | oracle | 78.6 [" in sec
+    assert "| no cognition (straight-line anchors) | pcgrad-v0 | straight | 10.0 [" in sec
+    assert "| no skill layer (a = 0) | robot-script-v0 | vlm | 0.0 [" in sec
+
+
+def test_iqm_over_training_seeds(tmp_path):
+    for seed, s in enumerate([(70, 80), (75, 85), (72, 90)]):
+        write(tmp_path, f"happo-{seed}.json", make_record("happo-v0", {"S11": s[0], "S21": s[1]}, n=20, train_seed=seed))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    assert "| happo-v0 | 3 | 2 |" in md and "happo-v0 (3 seeds)" in md
+
+
+def test_cli_leaderboard(tmp_path):
+    from hrc_bench import cli
+    write(tmp_path, "a.json", make_record("robot-script-v0", {"S11": 50.0}, n=10))
+    (tmp_path / "results" / "b.json").write_text("[]")
+    assert cli.main(["leaderboard", "--dir", str(tmp_path)]) == 0
+    assert cli.main(["leaderboard", "--dir", str(tmp_path), "--strict"]) == 1

@@ -1,0 +1,124 @@
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import cv2
+import pytest
+from _eval_fakes import EPISODE_STEPS, PARTNERS, FakeEnvFactory
+
+from hrc_bench.evaluation.runner import EvalConfig, evaluate
+
+HERE = Path(__file__).parent
+
+
+def _run(tmp_path, agent, workers=1, **kw):
+    cfg = EvalConfig(agent=f"_eval_fakes:{agent}", scenarios="S11", episodes=4, workers=workers,
+                     out=str(tmp_path / agent), **kw)
+    return evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+
+
+def _check_marked(res, fragment):
+    errs = [e for e in res.record["episodes"] if e["error"]]
+    ok = [e for e in res.record["episodes"] if not e["error"]]
+    assert errs and ok, "the misbehaving episodes are errors and the others still ran"
+    assert all(fragment in e["error"] and e["success"] is False for e in errs)
+    assert all(e["agent_seed"] % 2 == 0 for e in errs) and all(e["agent_seed"] % 2 for e in ok)
+    assert res.exit_code == 1 and res.errors == len(errs)
+    assert res.record["aggregates"]["overall"]["failures"]["error"] == len(errs)
+    assert res.path.exists()
+
+
+def _odd_even_manifest():
+    from hrc_bench.evaluation.manifest import build_manifest
+    seeds = [s.agent_seed % 2 for s in build_manifest("S11", "test", 4, partners=PARTNERS)]
+    assert 0 in seeds and 1 in seeds  # the protocol's seeds give both kinds of episode
+
+
+def test_crashing_agent_is_an_error_and_the_run_goes_on(tmp_path):
+    _odd_even_manifest()
+    _check_marked(_run(tmp_path, "CrashingAgent", workers=2), "RuntimeError: boom")
+
+
+def test_hanging_agent_hits_the_act_watchdog(tmp_path):
+    _check_marked(_run(tmp_path, "HangingAgent", act_timeout_s=0.5), "did not return within 0.5 s")
+
+
+def test_agent_blocking_the_watchdog_is_killed_at_the_episode_deadline(tmp_path):
+    _check_marked(_run(tmp_path, "StubbornAgent", act_timeout_s=0.5, episode_timeout_s=2.0), "worker killed")
+
+
+def test_worker_that_dies_marks_its_episode(tmp_path):
+    _check_marked(_run(tmp_path, "DyingAgent"), "worker process died (exit code 3)")
+
+
+def test_bad_action_is_an_error(tmp_path):
+    _check_marked(_run(tmp_path, "NaNAgent", workers=0), "NaN")
+
+
+def test_cli_exits_non_zero_with_a_summary(tmp_path, monkeypatch, capsys):
+    from hrc_bench import cli
+    from hrc_bench.evaluation import episode, manifest
+
+    monkeypatch.setattr(episode, "default_env_factory", FakeEnvFactory())
+    monkeypatch.setattr(manifest, "load_partners", lambda split: PARTNERS)
+    rc = cli.main(["evaluate", "--agent", "_eval_fakes:CrashingAgent", "--scenarios", "S11,S21", "--episodes", "3",
+                   "--workers", "0", "--out", str(tmp_path / "o"), "--no-progress"])
+    out = capsys.readouterr().out
+    assert rc == 1 and "HRC-S21-v0: SR" in out and "boom" in out
+    assert cli.main(["evaluate", "--agent", "no-such-agent", "--out", str(tmp_path / "x")]) == 2
+
+
+def test_record_writes_videos(tmp_path):
+    res = _run(tmp_path, "ZeroAgent", workers=0, record=2)
+    vids = sorted((tmp_path / "ZeroAgent" / "videos").glob("*.mp4"))
+    assert len(vids) == 2 and [e.get("video") is not None for e in res.record["episodes"]] == [True, True, False, False]
+    cap = cv2.VideoCapture(str(vids[0]))
+    n = 0
+    while cap.read()[0]:
+        n += 1
+    assert n == EPISODE_STEPS + 1
+
+
+def test_resume_refuses_a_different_run(tmp_path):
+    from hrc_bench.errors import ResultFileError
+    _run(tmp_path, "ZeroAgent", workers=0)
+    cfg = EvalConfig(agent="_eval_fakes:BothAgent", scenarios="S11", episodes=4, workers=0,
+                     out=str(tmp_path / "ZeroAgent"))
+    with pytest.raises(ResultFileError, match="differs in agent"):
+        evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+
+
+KILLABLE = textwrap.dedent("""
+    import sys
+    from _eval_fakes import PARTNERS, FakeEnvFactory
+    from hrc_bench.evaluation.runner import EvalConfig, evaluate
+    cfg = EvalConfig(agent="_eval_fakes:ZeroAgent", scenarios="S11,S21", episodes=6, workers=1, out=sys.argv[1])
+    evaluate(cfg, env_factory=FakeEnvFactory(step_sleep=float(sys.argv[2])), partners=PARTNERS, progress=False)
+""")
+
+
+def test_a_killed_run_resumes_without_redoing_episodes(tmp_path):
+    out = tmp_path / "run"
+    log = out / "episodes.jsonl"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.Popen([sys.executable, "-c", KILLABLE, str(out), "0.1"], env=env, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not log.exists() or len(log.read_text().splitlines()) < 3):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = [json.loads(x)["index"] for x in log.read_text().splitlines()]
+    assert 3 <= len(before) < 12 and not (out / "result.json").exists()
+    with open(log, "a") as f:
+        f.write('{"index": 11, "trunc')  # a line cut short by the kill
+    cfg = EvalConfig(agent="_eval_fakes:ZeroAgent", scenarios="S11,S21", episodes=6, workers=0, out=str(out))
+    res = evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+    after = [json.loads(x)["index"] for x in log.read_text().splitlines()]
+    assert after[:len(before)] == before
+    assert sorted(after) == list(range(12)), "every index exactly once: none redone, none missing"
+    assert res.skipped == len(before) and res.ran == 12 - len(before) and res.record["complete"]
