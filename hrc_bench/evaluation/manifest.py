@@ -95,14 +95,19 @@ def resolve_scenarios(scenarios: str | list[str] | tuple[str, ...] = "all") -> t
         short = [r for r in registered if r.split("-")[1] == s]
         if not short:
             raise UnknownNameError("scenario id", s, registered + ["all"])
-        out.append(max(short))  # the newest registered version of that short code
+        out.append(max(short, key=lambda r: int(r.rsplit("-v", 1)[1])))  # the newest registered version
     return tuple(sorted(set(out)))
 
 
 def load_partners(split: str = "test") -> list[dict]:
     """The partners of a split, from ``hrc_bench.humans.splits.partners(split)`` (imported lazily)."""
-    from hrc_bench.humans import splits  # provided by the env package
+    try:
+        from hrc_bench.humans import splits  # provided by the env package
+    except ImportError as exc:
+        from hrc_bench.errors import HRCError
 
+        raise HRCError("partner splits are not available (hrc_bench.humans.splits failed to import: "
+                       f"{exc}); install the env package or pass partners=") from exc
     return [dict(p) for p in splits.partners(split)]
 
 

@@ -267,9 +267,15 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     from hrc_bench.evaluation import records
 
     cfg = cfg.resolved()
+    agent = load_agent(cfg.agent, cfg.checkpoint)  # fail early, in this process, on a bad name
+    if env_factory is None:
+        import hrc_bench
+
+        if not hasattr(hrc_bench, "parallel_env"):
+            raise EvaluationError("hrc_bench.parallel_env is not available in this install; the env package "
+                                  "(ENV_CONTRACT.md) is needed to evaluate on the real scenarios")
     manifest = build_manifest(cfg.scenarios, cfg.split, cfg.episodes, cfg.base_seed, partners=partners)
     digest = manifest_digest(manifest)
-    agent = load_agent(cfg.agent, cfg.checkpoint)  # fail early, in this process, on a bad name
     agent_info = records.agent_info(cfg, agent)
 
     out = Path(cfg.out)

@@ -1,0 +1,43 @@
+"""--backend ray against a local Ray instance (skipped when Ray is not installed: pip install 'hrc-bench[ray]')."""
+import os
+from pathlib import Path
+
+import pytest
+from _eval_fakes import PARTNERS, FakeEnvFactory
+
+from hrc_bench.evaluation.runner import EvalConfig, evaluate
+
+ray = pytest.importorskip("ray", reason="Ray is an optional extra: pip install 'hrc-bench[ray]'")
+HERE = str(Path(__file__).parent)
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False,
+             runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join([HERE, os.environ.get("PYTHONPATH", "")])}})
+    yield
+    ray.shutdown()
+
+
+def test_ray_backend_matches_local_and_marks_errors(local_ray, tmp_path):
+    common = dict(scenarios="S11,S21", episodes=3)
+    loc = evaluate(EvalConfig(agent="_eval_fakes:CrashingAgent", workers=0, out=str(tmp_path / "l"), **common),
+                   env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+    ray_res = evaluate(EvalConfig(agent="_eval_fakes:CrashingAgent", workers=1, backend="ray",
+                                  out=str(tmp_path / "r"), **common),
+                       env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+    strip = lambda r: [{k: v for k, v in e.items() if k not in ("wall_s", "decision_ms_mean", "decision_ms_max")}
+                       for e in r.record["episodes"]]
+    assert strip(loc) == strip(ray_res)
+    assert ray_res.errors == loc.errors > 0 and ray_res.exit_code == 1
+    assert ray_res.record["config"]["backend"] == "ray"
+
+
+def test_ray_worker_that_dies_or_hangs_is_replaced(local_ray, tmp_path):
+    for agent, fragment in (("DyingAgent", "ray worker failed"), ("StubbornAgent", "ray worker killed")):
+        res = evaluate(EvalConfig(agent=f"_eval_fakes:{agent}", scenarios="S11", episodes=4, workers=1,
+                                  backend="ray", act_timeout_s=0.5, episode_timeout_s=3.0, out=str(tmp_path / agent)),
+                       env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+        errs = [e for e in res.record["episodes"] if e["error"]]
+        assert errs and all(fragment in e["error"] for e in errs), [e["error"] for e in errs]
+        assert len(errs) < 4 and res.record["complete"]
