@@ -13,6 +13,7 @@ import numpy as np
 import pybullet as p
 
 from hrc_bench.errors import HRCError
+from hrc_bench.evaluation.check_agent import check_agent  # noqa: F401  (same check as `hrc-bench check-agent`)
 
 
 class ConformanceError(HRCError):
@@ -88,4 +89,4 @@ def check_scenario(scenario_id: str, steps: int = 3, seed: int = 0) -> dict:
     return report
 
 
-__all__ = ["ConformanceError", "check_scenario", "goal_clear", "start_contacts"]
+__all__ = ["ConformanceError", "check_agent", "check_scenario", "goal_clear", "start_contacts"]
