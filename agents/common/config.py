@@ -1,0 +1,94 @@
+"""One training configuration for every reference learner (SPEC.md §5, paper Table II).
+
+"minibatch 16" is read as **16 minibatches per epoch** (rsl-rl's ``num_mini_batches``): a rollout of
+``rollout_steps × num_envs`` transitions is shuffled and cut into 16 equal parts each epoch. The paper
+trains in Isaac Lab, whose PPO configs always give this number as a count of minibatches, and a
+minibatch of 16 *samples* would mean ~10^8 gradient steps for the paper's 2e9 steps.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+
+from hrc_bench.errors import UnknownNameError
+
+SCENARIOS = tuple(f"HRC-S{c}{k}-v0" for c in (1, 2, 3) for k in (1, 2, 3))
+CRITICS = ("V(s)", "V(s,a)")
+
+
+@dataclass
+class TrainConfig:
+    """Defaults of SPEC.md §5; every field is JSON-serialisable and written into each checkpoint."""
+
+    agent: str = "mappo"                      #: algorithm name (entry point in ``hrc_bench.agents``)
+    scenarios: tuple[str, ...] = SCENARIOS    #: scenario ids, cycled over the sub-environments
+    learners: tuple[str, ...] = ("g1", "human")  #: agents that learn; the others are scripted by the env
+    total_steps: int = 1_000_000              #: environment steps summed over sub-envs (one vector step = num_envs)
+    num_envs: int = 8                         #: sub-environments
+    workers: int = 0                          #: worker processes for the sub-envs (0 = in this process)
+    rollout_steps: int = 64                   #: steps per sub-env per iteration (batch = rollout_steps × num_envs)
+    epochs: int = 10                          #: optimisation epochs per iteration
+    num_minibatches: int = 16                 #: "minibatch 16": minibatches per epoch (see module docstring)
+    lr: float = 1e-4                          #: Adam learning rate at step 0
+    lr_schedule: str = "cosine"               #: "cosine" (to lr_min at total_steps) or "constant"
+    lr_min: float = 0.0                       #: final learning rate of the cosine schedule
+    weight_decay: float = 1e-4                #: Adam (L2) weight decay
+    max_grad_norm: float = 10.0               #: gradient-norm clip per network
+    entropy_coef: float = 0.01                #: entropy bonus
+    gamma: float = 0.99                       #: discount
+    gae_lambda: float = 0.95                  #: GAE λ
+    clip: float = 0.2                         #: PPO ratio clip ε
+    value_coef: float = 0.5                   #: weight of the value loss
+    hidden: tuple[int, ...] = (256, 256, 128)  #: hidden layers of every MLP (ReLU)
+    init_log_std: float = -0.5                #: initial log-std of the Gaussian actors (state-independent)
+    critic: str = "V(s)"                      #: centralized critic: "V(s)" (default) or the paper's "V(s,a)"
+    value_norm: bool = True                   #: running mean/std normalisation of value targets
+    normalize_advantage: bool = True          #: standardise advantages over the whole batch
+    kl_threshold: float = 0.01                #: HATRPO trust region δ (mean KL(old‖new))
+    cg_iters: int = 10                        #: HATRPO conjugate-gradient iterations
+    cg_damping: float = 0.1                   #: HATRPO Fisher damping
+    line_search_steps: int = 10               #: HATRPO backtracking tries
+    backtrack_coef: float = 0.8               #: HATRPO step shrink per try
+    accept_ratio: float = 0.5                 #: HATRPO: accept if improvement ≥ accept_ratio × expected
+    reward_terms: tuple[str, ...] = ("progress", "tilt", "drop")  #: PCGrad's conflicting objectives
+    anchors: str = "oracle"                   #: anchor provider of the default env factory
+    seed: int = 0                             #: seeds torch, numpy and the sub-envs
+    checkpoint_every: int = 10                #: iterations between checkpoints
+    device: str = "cpu"                       #: torch device
+
+    def __post_init__(self):
+        if self.critic not in CRITICS:
+            raise UnknownNameError("critic", self.critic, CRITICS)
+        if self.lr_schedule not in ("cosine", "constant"):
+            raise UnknownNameError("lr schedule", self.lr_schedule, ("cosine", "constant"))
+        for name in ("scenarios", "learners", "hidden", "reward_terms"):
+            setattr(self, name, tuple(getattr(self, name)))
+
+    @property
+    def batch_size(self) -> int:
+        return self.rollout_steps * self.num_envs
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TrainConfig":
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(d) - known
+        if unknown:
+            raise UnknownNameError("TrainConfig field", sorted(unknown)[0], known)
+        return cls(**d)
+
+    def replace(self, **kw) -> "TrainConfig":
+        return dataclasses.replace(self, **kw)
+
+
+def learning_rate(cfg: TrainConfig, step: int) -> float:
+    """Learning rate at environment step ``step``: cosine from ``lr`` to ``lr_min`` over ``total_steps``."""
+    if cfg.lr_schedule == "constant":
+        return cfg.lr
+    import math
+    frac = min(max(step / max(cfg.total_steps, 1), 0.0), 1.0)
+    return cfg.lr_min + 0.5 * (cfg.lr - cfg.lr_min) * (1.0 + math.cos(math.pi * frac))
+

@@ -1,0 +1,58 @@
+"""The evaluation-time agent of every learner: a checkpoint's actors, deterministic, decentralized."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import torch
+
+from .config import TrainConfig
+from .networks import GaussianActor
+from .trainer import load_checkpoint
+
+OBS_DIM, ACT_DIM = 210, 11
+
+
+class PolicyAgent:
+    """Acts with each controlled agent's actor mean μ(o_i), clipped to [-1, 1]; ``reset`` does nothing.
+
+    Each output depends on that agent's own observation only. With no checkpoint the actors keep their
+    (seeded) initialisation and ``config["untrained"]`` is True.
+    """
+
+    def __init__(self, name: str, actors: dict[str, GaussianActor], config: dict, untrained: bool = False):
+        self.id = f"{name}-v0"
+        self.controls = tuple(actors)
+        self.actors = actors
+        self.config = dict(config, untrained=untrained)
+        for m in actors.values():
+            m.eval()
+
+    @classmethod
+    def from_checkpoint(cls, name: str, checkpoint: str | None = None, *, controls=None, seed: int = 0,
+                        **_ignored) -> "PolicyAgent":
+        if checkpoint is None:
+            cfg = TrainConfig(agent=name, learners=tuple(controls or ("g1", "human")), seed=seed)
+            torch.manual_seed(seed)
+            actors = {a: GaussianActor(OBS_DIM, ACT_DIM, cfg.hidden) for a in cfg.learners}
+            return cls(name, actors, {"checkpoint": None, "train_config": cfg.to_dict()}, untrained=True)
+        ckpt = load_checkpoint(checkpoint, name)
+        cfg = json.loads(ckpt["config_json"])
+        actors = {}
+        for a in ckpt["controls"]:
+            m = GaussianActor(OBS_DIM, ACT_DIM, tuple(cfg["hidden"]))
+            m.load_state_dict(ckpt["actors"][a])
+            actors[a] = m
+        return cls(name, actors, {"checkpoint": str(checkpoint), "global_step": ckpt["global_step"],
+                                  "train_config": cfg})
+
+    def reset(self, seed: int) -> None:
+        pass
+
+    @torch.no_grad()
+    def act(self, observations: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        out = {}
+        for a in self.controls:
+            o = torch.as_tensor(np.asarray(observations[a], dtype=np.float32)).reshape(1, -1)
+            out[a] = self.actors[a](o, deterministic=True)[0].clamp(-1.0, 1.0).numpy().astype(np.float32)
+        return out

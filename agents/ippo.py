@@ -1,0 +1,33 @@
+"""IPPO: independent PPO. Each learner has its own actor and its own critic V(o_i) on its own observation;
+nothing is shared or centralized (de Witt et al. 2020). Both agents learn at the same time from the
+same rollout, each maximising its own advantage.
+"""
+from __future__ import annotations
+
+from hrc_bench_agents.common.algorithm import MultiAgentAlgorithm
+from hrc_bench_agents.common.config import TrainConfig
+from hrc_bench_agents.common.policy_agent import PolicyAgent
+from hrc_bench_agents.common.trainer import run_training
+
+NAME = "ippo"
+
+
+class IPPO(MultiAgentAlgorithm):
+    name = NAME
+    centralized = False
+
+    def update_actors(self, buf):
+        info = {}
+        for a in self.agents:
+            info.update(self.ppo_epochs(a, buf, self.policy_advantage(buf, a)))
+        return info
+
+
+def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True):
+    """Train IPPO on the sub-envs ``env_fns`` (see ``common.trainer.run_training``)."""
+    return run_training(IPPO, NAME, cfg, env_fns, out_dir, resume, progress)
+
+
+def load(checkpoint: str | None = None, **kwargs) -> PolicyAgent:
+    """Agent factory (entry point ``hrc_bench.agents: ippo``)."""
+    return PolicyAgent.from_checkpoint(NAME, checkpoint, **kwargs)
