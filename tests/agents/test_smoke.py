@@ -1,0 +1,31 @@
+"""Each of the six learners trains a few iterations on the fake env: its loss changes, its return improves."""
+import importlib
+
+import numpy as np
+import pytest
+from fake_env import env_fns
+
+MODULES = {"ppo": "ppo_rsl", "ippo": "ippo", "mappo": "mappo", "happo": "happo", "hatrpo": "hatrpo",
+           "pcgrad": "pcgrad"}
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_agent_trains_and_improves(name, tiny_cfg, tmp_path):
+    mod = importlib.import_module(f"hrc_bench_agents.{MODULES[name]}")
+    learners = ("g1",) if name == "ppo" else ("g1", "human")
+    cfg = tiny_cfg(learners=learners)
+    res = mod.train(cfg, env_fns(8, learners), out_dir=str(tmp_path), progress=False)
+    assert res.global_step == cfg.total_steps and res.iteration == 12
+    losses = [h["g1/policy_loss"] for h in res.history]
+    assert np.std(losses) > 0
+    rets = [h["episode/return"] for h in res.history]
+    assert np.mean(rets[-3:]) > np.mean(rets[:3]) + 0.5, rets
+    assert (tmp_path / "checkpoint_last.pt").exists()
+    assert any((tmp_path / "tb").rglob("events.out.tfevents*"))
+
+
+def test_v_s_a_critic_option_trains(tiny_cfg):
+    from hrc_bench_agents import mappo
+    cfg = tiny_cfg(critic="V(s,a)", total_steps=128 * 3)
+    res = mappo.train(cfg, env_fns(8), progress=False)
+    assert res.iteration == 3 and np.isfinite(res.history[-1]["critic/central/value_loss"])
