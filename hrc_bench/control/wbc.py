@@ -137,6 +137,7 @@ class G1WholeBodyController:
         """Stand at base (x, y, yaw) with the hands at wrist_targets (2, 3) [m] in the heading frame
         (None: the nominal arm pose). Returns q_ref (nq,). Raises ControllerError if unreachable."""
         x, y, yaw = map(float, base)
+        self.solver = QPSolver(self.cfg.osqp)  # a fresh solver: no warm start carried over between episodes
         q = self.q_nominal.copy()
         q[:2] = x, y
         q[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0, 0, yaw)).coeffs()

@@ -98,6 +98,9 @@ class HRCCore:
         self.reward = RewardTracker(self.cfg.reward, self.spec.corridor_half_width, self.spec.object.carried)
         self.g1_grasps: list[SpringGrasp] = []
         self.closed = False
+        # every reset starts from this exact simulator state (contact caches included), so the same seed
+        # gives bit-identical episodes however many episodes ran before
+        self._initial_state = p.saveState(physicsClientId=c)
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None, options: dict | None = None) -> dict[str, np.ndarray]:
@@ -116,6 +119,7 @@ class HRCCore:
         self.start_pose = start
         for g in self.g1_grasps + self.human.grasps:
             g.release()
+        p.restoreState(stateId=self._initial_state, physicsClientId=self.scene.client)
         self.obj.reset(start)
         ch = spec.object.carry_height
 
