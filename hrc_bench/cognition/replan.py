@@ -101,7 +101,7 @@ class CognitionLayer:
             self.sources[a] = getattr(self.providers[a], "last_source", None) or self.providers[a].id.split("-")[0]
         start = _pose3(vs["g1"].object_pose)
         chk = None
-        if not np.allclose(props[0], props[1]):
+        if props[0].shape != props[1].shape or not np.allclose(props[0], props[1]):
             chk = FormationChecker(perceived_walls(vs.values()), formation_of(vs["g1"]))
         self.anchors = reconcile(props, start=start, checker=chk)
         self._origin = start

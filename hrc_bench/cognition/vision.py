@@ -6,9 +6,10 @@ Per plan (agent i, with the partner's view as exchanged, ``AgentView.partner``):
    (``cv2.warpAffine``, nearest) into one world-aligned grid centred on the object's CoM (``fuse_m`` a side,
    ``res`` per pixel). A pixel is free when either agent saw it free and neither saw an obstacle there
    (obstacles dilated by one pixel) — the union of the views.
-2. Free space for the CoM: the distance transform of the fused free space; the CoM may go where the
-   clearance is at least the formation's half-width plus ``margin`` (the formation is carried along its
-   path, so its half-width is what must fit across a corridor).
+2. Free space for the formation: the distance transform of the fused free space; the formation's lateral
+   centre (the CoM when the formation is symmetric; offset by the current yaw otherwise, e.g. S32) may go
+   where the clearance is at least the formation's lateral half-extent plus ``margin`` (the formation is
+   carried along its path, so its width is what must fit across a corridor).
 3. Path: Dijkstra (8-connected, cost 1 + ``w_clear``·(1 − clearance/``clear_d0``)⁺ per metre) from the CoM to
    the goal when the goal is in the known free space, else to the reachable pixel nearest to the goal (the
    frontier towards it); simplified (Douglas–Peucker, ``simplify_m``) and spaced ≤ ``spacing``.
@@ -43,6 +44,7 @@ class VisionConfig:
     w_clear: float = 2.0        #: clearance penalty weight
     clear_d0: float = 0.9       #: the penalty fades out at this clearance [m]
     simplify_m: float = 0.15    #: Douglas–Peucker tolerance [m]
+    frontier_m: float = 0.3     #: frontier: within need + this of unknown space, and as far from obstacles
     spacing: float = ANCHOR_SPACING
 
 
@@ -52,6 +54,7 @@ class Fused:
     pixel (col, row) ↔ world (origin_x + col·res, origin_y + row·res)."""
 
     free: np.ndarray
+    occ: np.ndarray
     origin: tuple[float, float]
     res: float
 
@@ -87,7 +90,8 @@ def fuse(views, cfg: VisionConfig = VisionConfig()) -> Fused:
     k = int(round(cfg.res / fine))
     m = n // k
     ok = ok[: m * k, : m * k].reshape(m, k, m, k).all(axis=(1, 3))  # a coarse pixel is free if all of it is
-    return Fused(ok, (x0 + (k - 1) * fine / 2, y0 + (k - 1) * fine / 2), cfg.res)
+    occ = occ[: m * k, : m * k].reshape(m, k, m, k).any(axis=(1, 3)) & ~ok
+    return Fused(ok, occ, (x0 + (k - 1) * fine / 2, y0 + (k - 1) * fine / 2), cfg.res)
 
 
 def grid_dijkstra(cost: np.ndarray, passable: np.ndarray, source: int):
@@ -127,18 +131,23 @@ class VisionProvider:
         o, g = view.object_pose, view.goal
         fz = fuse([view, view.partner], cfg)
         clear = cv2.distanceTransform(fz.free.astype(np.uint8), cv2.DIST_L2, 3) * fz.res
-        need = formation_of(view).half_width + cfg.margin
+        f = formation_of(view)
+        ys = [f.box[1] / 2, -f.box[1] / 2] + [y + r for _, y, r in f.discs] + [y - r for _, y, r in f.discs]
+        cy = (max(ys) + min(ys)) / 2  # the formation's lateral centre, object frame (0 when symmetric)
+        need = (max(ys) - min(ys)) / 2 + cfg.margin
+        # plan for the point midway across the formation, (0, cy) in the object frame, at the current yaw
+        sx, sy = -math.sin(o.yaw) * cy, math.cos(o.yaw) * cy
         passable = clear >= need
         h, w = passable.shape
         cost = 1 + cfg.w_clear * np.clip(1 - clear / cfg.clear_d0, 0, 1)
-        s = np.round(fz.to_px([(o.x, o.y)])[0]).astype(int)
+        s = np.round(fz.to_px([(o.x + sx, o.y + sy)])[0]).astype(int)
         s = _nearest_true(passable, s[1], s[0], int(round(1.0 / fz.res)))
         if s is None:  # nothing passable round the object: head straight for the goal
             self.last_reached_goal, self.last_frontier_index = False, 0
-            return _finish(np.array([[o.x, o.y]]), o.yaw, g, spec, cfg.spacing)
+            return _finish(np.array([[o.x, o.y]]), o.yaw, g, spec, cfg.spacing)[0]
         src = s[0] * w + s[1]
         dist, pred = grid_dijkstra(cost, passable, src)
-        gpx = np.round(fz.to_px([(g.x, g.y)])[0]).astype(int)
+        gpx = np.round(fz.to_px([(g.x + sx, g.y + sy)])[0]).astype(int)
         target, reached = None, False
         if 0 <= gpx[0] < w and 0 <= gpx[1] < h:
             near = _nearest_true(passable & np.isfinite(dist.reshape(h, w)), gpx[1], gpx[0],
@@ -146,9 +155,17 @@ class VisionProvider:
             if near is not None:
                 target, reached = near[0] * w + near[1], True
         if target is None:
-            rr, cc = np.nonzero(np.isfinite(dist.reshape(h, w)))
+            reach = np.isfinite(dist.reshape(h, w))
+            # frontier: reachable, near unknown space, not hemmed in by a seen obstacle
+            unknown = (~fz.free & ~fz.occ).astype(np.uint8)
+            d_unk = cv2.distanceTransform(1 - unknown, cv2.DIST_L2, 3) * fz.res
+            d_occ = cv2.distanceTransform((1 - fz.occ).astype(np.uint8), cv2.DIST_L2, 3) * fz.res
+            yy, xx = np.mgrid[0:h, 0:w]
+            far = np.hypot(yy - s[0], xx - s[1]) * fz.res >= 1.0  # not the shadow round the formation
+            front = reach & far & (d_unk <= need + cfg.frontier_m) & (d_occ >= need + cfg.frontier_m)
+            rr, cc = np.nonzero(front if front.any() else reach)
             pts = fz.to_world(np.column_stack([cc, rr]))
-            dg = np.hypot(pts[:, 0] - g.x, pts[:, 1] - g.y)
+            dg = np.hypot(pts[:, 0] - g.x - sx, pts[:, 1] - g.y - sy)
             k = np.lexsort((dist[rr * w + cc], np.round(dg, 3)))[0]
             target = rr[k] * w + cc[k]
         path = [target]
@@ -158,25 +175,31 @@ class VisionProvider:
         px = np.column_stack([np.array(path) % w, np.array(path) // w]).astype(np.float32)
         if len(px) > 2:
             px = cv2.approxPolyDP(px.reshape(-1, 1, 2), cfg.simplify_m / fz.res, False).reshape(-1, 2)
-        pts = fz.to_world(px)
+        pts = fz.to_world(px) - (sx, sy)  # back to the CoM (the offset kept at the current yaw)
         pts[0] = (o.x, o.y)
         if reached:
             pts[-1] = (g.x, g.y)
         self.last_reached_goal = reached
-        anchors = _finish(pts, o.yaw, g, spec, cfg.spacing, append_goal=not reached)
-        self.last_frontier_index = len(anchors) if reached else len(anchors) - 1
+        anchors, self.last_frontier_index = _finish(pts, o.yaw, g, spec, cfg.spacing, append_goal=not reached)
         return anchors
 
 
 def _finish(pts: np.ndarray, yaw0: float, g, spec: ScenarioSpec, spacing: float, append_goal: bool = True):
-    """Poses along ``pts`` (the first = the CoM now), headings from the tangents, the goal last."""
+    """Poses along ``pts`` (the first = the CoM now), headings from the tangents, the goal last.
+    Returns (anchors, number of anchors up to the last point of ``pts``)."""
+    m = len(pts)
     if append_goal and np.hypot(pts[-1, 0] - g.x, pts[-1, 1] - g.y) > 1e-6:
         pts = np.vstack([pts, [(g.x, g.y)]])
     yaws = tangent_yaws(pts, yaw0)
     yaws[0] = yaw0
     if spec.goal_yaw_tol is not None:
         yaws[-1] = g.yaw
-    return densify(np.column_stack([pts, yaws]), spacing, yaw_weight=0.0)
+    P = np.column_stack([pts, yaws])
+    known = densify(P[:m], spacing, yaw_weight=0.0) if m > 1 else np.zeros((0, 3))
+    if len(P) == m:
+        return known, len(known)
+    rest = densify(P[m - 1:], spacing, yaw_weight=0.0)
+    return np.vstack([known, rest]), len(known)
 
 
 def _nearest_true(mask: np.ndarray, r: int, c: int, radius: int):
