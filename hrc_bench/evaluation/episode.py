@@ -10,6 +10,7 @@ human_params=spec.partner["params"], anchors=anchors, learners=learners, render_
 """
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import math
 import signal
@@ -70,7 +71,11 @@ def clean(x: Any) -> Any:
         return int(x)
     if isinstance(x, (float, np.floating)):
         return float(x) if math.isfinite(float(x)) else None
-    return x
+    if x is None or isinstance(x, str):
+        return x
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return clean(dataclasses.asdict(x))
+    return str(x)  # anything else is written as its text rather than breaking the log
 
 
 class _Watchdog:

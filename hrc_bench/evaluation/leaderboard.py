@@ -241,6 +241,11 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
                   _md_table(["Variant", "Agent", "Anchors"] + sub, t["abl"]), ""]
     if plots:
         parts += ["## Plots", ""] + [f"![{esc(p)}]({esc(p)})" for p in plots] + [""]
+    with_errors = [(p, r) for p, r in rep.records if r["aggregates"]["overall"]["n_error"]]
+    if with_errors:
+        parts += ["Records with episodes that ended in an error (counted as failures):", ""]
+        parts += [f"- `{esc(p)}`: {r['aggregates']['overall']['n_error']} of {r['aggregates']['overall']['n']}"
+                  for p, r in with_errors] + [""]
     if rep.bad:
         parts += ["## Invalid records (not shown above)", ""] + [f"- `{esc(p)}`: {esc(r)}" for p, r in rep.bad] + [""]
     return "\n".join(parts)

@@ -187,9 +187,12 @@ class LocalPool:
                             msg = None
                         if msg is None and not s.proc.is_alive():
                             s.proc.join(1)
-                            if s.spec is None:
+                            if not s.ready:
                                 raise EvaluationError(f"a worker process died while starting (exit code "
                                                       f"{s.proc.exitcode})")
+                            if s.spec is None:  # died while idle: just replace it
+                                replace(i)
+                                continue
                             on_result(error_entry(s.spec, f"worker process died (exit code "
                                                           f"{s.proc.exitcode}); worker replaced"))
                             replace(i)

@@ -64,6 +64,8 @@ def test_cli_exits_non_zero_with_a_summary(tmp_path, monkeypatch, capsys):
     from hrc_bench import cli
     from hrc_bench.evaluation import episode, manifest
 
+    import hrc_bench
+    monkeypatch.setattr(hrc_bench, "parallel_env", None, raising=False)  # the real env is not in this tree
     monkeypatch.setattr(episode, "default_env_factory", FakeEnvFactory())
     monkeypatch.setattr(manifest, "load_partners", lambda split: PARTNERS)
     rc = cli.main(["evaluate", "--agent", "_eval_fakes:CrashingAgent", "--scenarios", "S11,S21", "--episodes", "3",
