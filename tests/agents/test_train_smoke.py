@@ -3,7 +3,7 @@ import importlib
 
 import numpy as np
 import pytest
-from fake_env import env_fns
+from fake_marl_env import env_fns
 
 MODULES = {"ppo": "ppo_rsl", "ippo": "ippo", "mappo": "mappo", "happo": "happo", "hatrpo": "hatrpo",
            "pcgrad": "pcgrad"}

@@ -2,7 +2,7 @@
 import argparse
 import importlib.metadata as md
 
-from fake_env import FakeParallelEnv
+from fake_marl_env import FakeParallelEnv
 
 from hrc_bench_agents import cli_train
 
@@ -25,7 +25,7 @@ def test_cli_trains_checkpoints_and_resumes(tmp_path, monkeypatch):
     out = tmp_path / "run"
     args, run = _parse(["--agent", "mappo", "--steps", "64", "--envs", "2", "--workers", "0",
                         "--rollout-steps", "16", "--scenarios", "HRC-S11-v0", "HRC-S33-v0",
-                        "--out", str(out), "--no-progress"])
+                        "--out", str(out)])   # with the progress bar
     assert run(args) == 0
     assert (out / "checkpoint_last.pt").exists() and (out / "config.json").exists()
     assert made[0].scenarios == ("HRC-S11-v0", "HRC-S33-v0") and made[0].learners == ("g1", "human")

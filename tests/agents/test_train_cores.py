@@ -3,7 +3,7 @@ import copy
 
 import numpy as np
 import torch
-from fake_env import env_fns
+from fake_marl_env import env_fns
 
 from hrc_bench_agents.common.buffer import RolloutBuffer
 from hrc_bench_agents.common.networks import gaussian_kl

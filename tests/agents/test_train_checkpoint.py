@@ -4,7 +4,7 @@ import importlib.metadata as md
 import numpy as np
 import pytest
 import torch
-from fake_env import env_fns
+from fake_marl_env import env_fns
 
 from hrc_bench_agents import happo, ppo_rsl
 from hrc_bench_agents.common.trainer import CheckpointError, load_checkpoint
@@ -58,3 +58,17 @@ def test_untrained_factory_and_worker_processes(tiny_cfg):
     assert agent.config["untrained"] and agent.controls == ("g1", "human")
     res = happo.train(tiny_cfg(total_steps=128 * 2, workers=2), env_fns(8), progress=False)
     assert res.global_step == 256
+
+
+class _Broken:
+    possible_agents = ["g1", "human"]
+
+    def reset(self, seed=None, options=None):
+        raise RuntimeError("boom")
+
+
+def test_worker_errors_are_reported():
+    from hrc_bench_agents.common.rollout import EnvWorkerError, VecMultiAgentEnv
+    vec = VecMultiAgentEnv([lambda: _Broken(), lambda: _Broken()], workers=1)
+    with pytest.raises(EnvWorkerError, match="boom"):
+        vec.reset()
