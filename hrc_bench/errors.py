@@ -23,8 +23,10 @@ class UnknownNameError(HRCError, KeyError):
 class KeywordError(HRCError, TypeError):
     """An unknown keyword argument; the message lists the valid ones."""
 
-    def __init__(self, where: str, name: str, valid):
-        super().__init__(f"{where} got an unknown keyword {name!r}; valid keywords: {', '.join(sorted(valid))}")
+    def __init__(self, where: str, name: str | None = None, valid=()):
+        # a single argument is a finished message (gymnasium re-raises TypeErrors as type(e)(message))
+        msg = where if name is None else f"{where} got an unknown keyword {name!r}; valid keywords: {', '.join(sorted(valid))}"
+        super().__init__(msg)
 
 
 class PluginLoadError(HRCError):

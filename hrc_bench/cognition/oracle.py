@@ -282,7 +282,8 @@ class OracleProvider:
         node = m.nearest_reachable(start)
         if node is None:
             raise NoPathFound(f"{spec.id}: no reachable lattice state near the object pose {start.round(2)}")
-        key = (spec.id, spec.goal, node)
+        # keyed by the exact start pose: a plan must not depend on which episodes ran before (determinism)
+        key = (spec.id, spec.goal, node, tuple(np.round(start, 9)))
         if key not in self._plans:
             self._plans[key] = self._plan(spec, m, start, node)
         return self._plans[key].copy()

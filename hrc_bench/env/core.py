@@ -104,10 +104,7 @@ class HRCCore:
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None, options: dict | None = None) -> dict[str, np.ndarray]:
-        options = dict(options or {})
-        unknown = set(options) - {"start_perturbation"}
-        if unknown:
-            raise UnknownNameError("reset option", sorted(unknown)[0], ["start_perturbation"])
+        options = dict(options or {})  # the one option read is "start_perturbation"; others are ignored
         self.rng = np.random.default_rng(seed)
         spec = self.spec
         if "start_perturbation" in options and options["start_perturbation"] is not None:
@@ -274,6 +271,8 @@ class HRCCore:
             raise UnknownNameError("agent", sorted(unknown)[0], AGENTS)
         acts = {a: A.validate(actions[a], a) for a in actions}
         obj = self.obj.state()
+        if not self._finite(obj):
+            return self._finish_physics_failure()
         u_base = {a: self.nominal(a, obj) for a in AGENTS}
         if "human" not in acts:
             acts["human"] = self.partner_action(self._obs_cache["human"], u_base["human"])
@@ -289,7 +288,7 @@ class HRCCore:
             self._physics_tick()
             if (k + 1) % self.tilt_every == 0:
                 st = self.obj.state()
-                if not np.all(np.isfinite(st.pos)):
+                if not self._finite(st):
                     blew_up = True
                     break
                 self._sample_tilt(st)
@@ -303,7 +302,7 @@ class HRCCore:
         self.t += self.dt_policy
         self.steps += 1
         obj = self.obj.state()
-        if blew_up or not (np.all(np.isfinite(obj.pos)) and np.all(np.isfinite(obj.vel))):
+        if blew_up or not self._finite(obj):
             return self._finish_physics_failure()
         views = self._views()
         if not self.dropped and self.spec.object.carried and obj.pos[2] < self.spec.object.carry_height - self.cfg.drop_height:
@@ -319,6 +318,15 @@ class HRCCore:
         self._obs_cache = self._observe(obj, views)
         info = self._info(obj, terms, replanned)
         return self._obs_cache, rew, terminated, truncated, info
+
+    def _finite(self, obj) -> bool:
+        """True while the object's and both bodies' states are finite (a blow-up ends the episode)."""
+        c = self.scene.client
+        vals = [obj.pos, obj.vel]
+        for body in (self.g1.body_id, self.human.body):
+            vals.append(p.getBasePositionAndOrientation(body, physicsClientId=c)[0])
+            vals.append(p.getBaseVelocity(body, physicsClientId=c)[0])
+        return bool(np.all(np.isfinite(np.concatenate([np.ravel(v) for v in vals]))))
 
     def _sample_tilt(self, st) -> None:
         tr = self.tracks

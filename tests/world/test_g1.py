@@ -99,7 +99,7 @@ def test_hand_forces_that_tip_the_robot_are_balance_lost(world):
     cid, robot = world
     robot.reset((0.0, 0.0, 0.0), robot.ctrl.default_wrists)
     robot.set_hand_forces(np.array([[80.0, 0, 0], [80.0, 0, 0]]))  # pulled forward at ~0.7 m height
-    for k in range(60):
+    for k in range(int((robot.cfg.balance_grace + 0.1) / PHYSICS_DT)):
         robot.pre_step(PHYSICS_DT)
         p.stepSimulation(physicsClientId=cid)
     s = robot.state()
