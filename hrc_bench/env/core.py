@@ -76,7 +76,6 @@ class HRCCore:
     def __init__(self, scenario_id: str, human: str = "follower", human_params: dict | None = None,
                  anchors: str = "oracle", config=None, gui: bool = False, partner_id: str | None = None):
         from hrc_bench.control.wbc import WBCConfig
-        from hrc_bench.world.g1 import G1Robot
 
         self.spec = load_scenario(scenario_id)
         self.scenario_id = scenario_id
@@ -85,12 +84,10 @@ class HRCCore:
         self.partner_name, self.partner_id = human, partner_id or f"{human}-default"
         self.anchor_provider = anchors
         self.cognition = CognitionLayer.make(anchors, self.cfg.replan)
-        self.scene = Scene(self.spec, self.cfg.physics, gui=gui)
-        c = self.scene.client
-        self.obj = TransportObject(c, self.spec.object)
-        self.g1 = G1Robot(c, WBCConfig(**self.cfg.wbc) if self.cfg.wbc else None)
-        set_group(c, self.g1.body_id, G1_GROUP)
-        self.human = HumanBody(c, self.cfg.human)
+        self.scene = None
+        self._wbc_cfg = WBCConfig(**self.cfg.wbc) if self.cfg.wbc else None
+        self._gui = gui
+        self._build_world()
         self.n_sub = int(round(self.cfg.physics.physics_hz / self.cfg.policy_hz))
         self.dt_policy = self.n_sub * self.scene.dt
         self.tilt_every = max(1, int(round(self.cfg.physics.physics_hz / self.cfg.tilt_sample_hz)))
@@ -98,9 +95,21 @@ class HRCCore:
         self.reward = RewardTracker(self.cfg.reward, self.spec.corridor_half_width, self.spec.object.carried)
         self.g1_grasps: list[SpringGrasp] = []
         self.closed = False
-        # every reset starts from this exact simulator state (contact caches included), so the same seed
-        # gives bit-identical episodes however many episodes ran before
-        self._initial_state = p.saveState(physicsClientId=c)
+        self._fresh = True
+
+    def _build_world(self) -> None:
+        """(Re)build the PyBullet world. PyBullet keeps solver warm-start state that ``restoreState`` does not
+        clear, so an episode would depend on the ones before it; every reset after the first rebuilds the
+        world (``resetSimulation``, ~0.3 s, mostly the G1's meshes) so that a seed alone fixes an episode."""
+        from hrc_bench.world.g1 import G1Robot
+        old = self.scene.client if self.scene is not None else None
+        self.scene = Scene(self.spec, self.cfg.physics, gui=self._gui, client=old)
+        c = self.scene.client
+        self.obj = TransportObject(c, self.spec.object)
+        self.g1 = G1Robot(c, self._wbc_cfg, controller=getattr(self, "g1", None) and self.g1.ctrl)
+        set_group(c, self.g1.body_id, G1_GROUP)
+        self.human = HumanBody(c, self.cfg.human)
+        self.g1_grasps = []
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None, options: dict | None = None) -> dict[str, np.ndarray]:
@@ -114,9 +123,9 @@ class HRCCore:
             dx, dy, dyaw = self.rng.uniform(-jx, jx), self.rng.uniform(-jy, jy), self.rng.uniform(-jyaw, jyaw)
         start = Pose2D(spec.start.x + dx, spec.start.y + dy, spec.start.yaw + dyaw)
         self.start_pose = start
-        for g in self.g1_grasps + self.human.grasps:
-            g.release()
-        p.restoreState(stateId=self._initial_state, physicsClientId=self.scene.client)
+        if not self._fresh:
+            self._build_world()
+        self._fresh = False
         self.obj.reset(start)
         ch = spec.object.carry_height
 

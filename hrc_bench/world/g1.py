@@ -43,9 +43,10 @@ class G1State:
 class G1Robot:
     """A Unitree G1 in physics client `client_id`, following 11-value commands (control/command.py)."""
 
-    def __init__(self, client_id: int, cfg: WBCConfig | None = None):
+    def __init__(self, client_id: int, cfg: WBCConfig | None = None, controller: G1WholeBodyController | None = None):
+        """controller: reuse an existing controller (its Pinocchio model) when the world is rebuilt."""
         self.client = client_id
-        self.ctrl = G1WholeBodyController(cfg)
+        self.ctrl = controller if controller is not None else G1WholeBodyController(cfg)
         self.cfg = self.ctrl.cfg
         kw = dict(physicsClientId=client_id)
         self._kw = kw

@@ -53,9 +53,14 @@ class Scene:
     gui: open the PyBullet GUI (needs a display) instead of DIRECT.
     """
 
-    def __init__(self, spec: ScenarioSpec, cfg: PhysicsConfig, gui: bool = False):
+    def __init__(self, spec: ScenarioSpec, cfg: PhysicsConfig, gui: bool = False, client: int | None = None):
+        """client: rebuild inside this existing client (``resetSimulation`` first) instead of connecting."""
         self.spec, self.cfg = spec, cfg
-        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        if client is None:
+            self.client = p.connect(p.GUI if gui else p.DIRECT)
+        else:
+            self.client = client
+            p.resetSimulation(physicsClientId=client)
         c = self.client
         p.setPhysicsEngineParameter(fixedTimeStep=1.0 / cfg.physics_hz, numSolverIterations=cfg.solver_iterations,
                                     deterministicOverlappingPairs=1, physicsClientId=c)
