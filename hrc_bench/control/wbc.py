@@ -18,7 +18,9 @@ import pinocchio as pin
 from ..errors import ControllerError, SolverFailure
 from . import command as C
 from .balance import BalanceMonitor, convex_hull, margin, sole_polygon, zmp
-from .g1_model import FEET, HANDS, PELVIS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
+from .g1_model import FEET, HANDS, PELVIS, SOLE_CORNERS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
+
+SOLE_CENTRE_X = float(SOLE_CORNERS[:, 0].mean())  # sole centre ahead of the ankle [m]
 from .limits import JointPositionLimit, JointVelocityLimit
 from .locomotion import GaitConfig, KinematicGait, rot2
 from .qp import OSQPSettings, QPSolver, build_qp
@@ -65,6 +67,9 @@ class WBCConfig:
     admittance_yaw_damping: float = 0.0  #: Δω = τ_z / b_yaw [N·m·s/rad]; 0: off (the hands' internal squeeze makes τ_z noisy)
     admittance_max: tuple = (0.3, 0.2, 0.5)  #: |Δv_x|, |Δv_y| [m/s], |Δω| [rad/s]
     admittance_tau: float = 0.1  #: low-pass of the hand forces [s]
+    # --- balance regulation: shift the pelvis over the feet to keep the ZMP (hand forces included) centred ---
+    balance_gain: float = 2.0  #: integral gain of the pelvis offset on the ZMP error [1/s]; 0 turns it off
+    balance_offset_max: float = 0.10  #: largest pelvis offset from the locomotion reference [m]
     # --- balance ---
     balance_grace: float = 0.5  #: margin < 0 for longer than this [s] is "balance lost"
     support: str = "feet_hull"  #: "feet_hull" (both soles, level 1) or "stance" (stance soles only)
@@ -115,6 +120,7 @@ class G1WholeBodyController:
         self.qp_failures = 0
         self.q_ref = self.q_nominal.copy()
         self.v_ref = np.zeros(m.nv)
+        self.balance_offset = np.zeros(2)  # pelvis x-y offset from the locomotion reference [m] (regulate_balance)
         self._fids = {n: m.getFrameId(n) for n in (*FEET, *HANDS, PELVIS, TORSO)}
         self._stand_on_floor(self.q_nominal)
         self.default_wrists = self._heading_wrists(self.q_nominal)
@@ -171,7 +177,26 @@ class G1WholeBodyController:
         self.v_ref[:] = 0.0
         self.qp_failures = 0
         self.monitor.reset()
+        self.balance_offset[:] = 0.0
         return self.q_ref
+
+    def regulate_balance(self, s: MeasuredState, hand_forces: np.ndarray, dt: float) -> None:
+        """Integrate the pelvis offset against the quasi-static ZMP's distance from the centre of the feet.
+
+        Holding a load ahead of the body, or being pulled at the hands, moves the ZMP toward the toes; moving
+        the hips back over the feet moves the CoM, and so the ZMP, back. The offset is added to the pelvis
+        task's x-y target (the feet keep their own targets), within ``balance_offset_max``."""
+        if self.cfg.balance_gain <= 0:
+            return
+        p = zmp(s.com, self.mass, s.wrists, hand_forces)
+        if not np.all(np.isfinite(p)):
+            return
+        centre = s.feet[:, :2].mean(axis=0)
+        centre = centre + rot2(s.base[2]) @ np.array([SOLE_CENTRE_X, 0.0])
+        self.balance_offset -= self.cfg.balance_gain * (p - centre) * dt
+        n = float(np.hypot(*self.balance_offset))
+        if n > self.cfg.balance_offset_max:
+            self.balance_offset *= self.cfg.balance_offset_max / n
 
     def command_limits(self) -> tuple[np.ndarray, np.ndarray]:
         """(11,), (11,) lower/upper bounds of u after saturation (physical units, control/command.py)."""
@@ -205,6 +230,7 @@ class G1WholeBodyController:
             t.target = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, f.yaw), f.pos)
             t.feedforward[:3] = f.vel
         self.base_task.target[:] = ref.base
+        self.base_task.target[:2] += self.balance_offset
         self.base_task.feedforward[:] = ref.base_vel
         self.com_task.target = u[C.HCOM]
         self.com_task.feedforward[0] = du[C.HCOM]

@@ -138,6 +138,7 @@ class G1Robot:
         self.ctrl.pull_back(q_meas[:2])
         s = self.ctrl.measure(q_meas)
         self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), self.ctrl.dt)
+        self.ctrl.regulate_balance(s, self._hand_forces, self.ctrl.dt)
         if self._u is not None:
             u = self._u.copy()
             u[:3] += self._admittance(s)

@@ -18,7 +18,9 @@ level-1 locomotion; the hands are the two grasp constraints, whose pivots move w
 the same 11-value command as the G1 (control/command.py) through the same command shaper
 (control/shaper.py) and the same first-order velocity lag, so that two agents given the same plan move
 alike: base velocity in its heading frame, CoM height (a crouch lowers the shoulders and hands), torso
-pitch (leans the shoulders forward), and wrist offsets, clipped to the arm's reach. The arms are compliant:
+pitch (leans the shoulders forward), and wrist offsets, clipped to the arm's reach. Like a person carrying
+with someone, the body also yields to the horizontal force at its hands (``admittance_damping``); the
+``follower`` partner model adds its own, stronger admittance on top. The arms are compliant:
 each hand holds the object through a spring-damper (world/grasp.py ``SpringGrasp``, ``arm_stiffness``,
 ``arm_damping``), so the force at each hand is known exactly and a mismatch of the two agents' motion
 shows up as interaction force rather than as a rigid fight.
@@ -62,6 +64,8 @@ class HumanConfig:
     drift_limit: float = 0.15  # [m] reference pulled back toward the measured base beyond this
     arm_stiffness: float = 300.0  # [N/m] hand impedance: the hands hold the object through springs
     arm_damping: float = 40.0  # [N·s/m]
+    admittance_damping: float = 150.0  # [N·s/m] the body yields to the hands' horizontal force: Δv = F / b
+    admittance_max: float = 0.3  # [m/s] bound of that yielding
 
     def to_dict(self):
         return asdict(self)
@@ -127,7 +131,13 @@ class HumanBody:
         """Advance the lag and the reference by one physics step and move the constraints."""
         ref = self.ref_u = self.shaper.step(dt)
         a = 1.0 - math.exp(-dt / self.cfg.tau)
-        self.vel += a * (ref[:3] - self.vel)
+        target = ref[:3].copy()
+        if self.grasps and self.cfg.admittance_damping > 0:
+            f = self.grasps[0].force() + self.grasps[1].force()
+            c, s = math.cos(self.ref[2]), math.sin(self.ref[2])
+            dv = np.array([c * f[0] + s * f[1], -s * f[0] + c * f[1]]) / self.cfg.admittance_damping
+            target[:2] += np.clip(dv, -self.cfg.admittance_max, self.cfg.admittance_max)
+        self.vel += a * (target - self.vel)
         self.com, self.pitch = ref[C.HCOM], ref[C.PITCH]
         c, s = math.cos(self.ref[2]), math.sin(self.ref[2])
         self.ref[0] += (c * self.vel[0] - s * self.vel[1]) * dt
