@@ -42,7 +42,8 @@ def default_env_factory(spec: EpisodeSpec, *, learners: tuple[str, ...], anchors
 
     return hrc_bench.parallel_env(spec.scenario_id, human=spec.partner["model"],
                                   human_params=spec.partner.get("params") or None, anchors=anchors,
-                                  learners=tuple(learners), render_mode=render_mode)
+                                  learners=tuple(learners), render_mode=render_mode,
+                                  partner_id=spec.partner.get("id"))
 
 
 def load_agent(ref: str, checkpoint: str | None = None):

@@ -68,13 +68,17 @@ class SpringGrasp:
     force the object exerts on the hand (world, N). Human-arm impedance defaults (HumanConfig): k = 300 N/m, d = 40 N·s/m (a
     relaxed human arm is of the order of 10² – 10³ N/m). The G1's grasps use the same model with its own,
     stiffer values (EnvConfig.g1_grasp_stiffness), which stands for the compliance of its rubber hands and
-    wrist servos. The grasp breaks as :class:`Grasp` does.
+    wrist servos. Each hand also grips: a torque of at most ``grip_max_torque`` [N·m] (stiffness
+    ``grip_stiffness`` [N·m/rad], damping ``grip_damping``) that keeps the object level about the horizontal
+    axes. The grasp breaks as :class:`Grasp` does.
     """
 
     def __init__(self, client: int, obj: int, object_local, body: int, stiffness: float = 800.0,
                  damping: float = 60.0, max_force: float = 400.0, break_force: float = 250.0,
-                 break_time: float = 0.25, link: int = -1):
+                 break_time: float = 0.25, link: int = -1, grip_stiffness: float = 30.0,
+                 grip_damping: float = 3.0, grip_max_torque: float = 5.0):
         self.client, self.obj, self.body, self.link = client, obj, body, link
+        self.grip = (grip_stiffness, grip_damping, grip_max_torque)
         self.local = np.asarray(object_local, float)
         self.k, self.d, self.max_force = stiffness, damping, max_force
         self.break_force, self.break_time = break_force, break_time
@@ -82,18 +86,24 @@ class SpringGrasp:
         self._over = 0.0
         self._f = np.zeros(3)
 
-    def grasp_point(self) -> tuple[np.ndarray, np.ndarray]:
-        """World position and velocity of the grasp point on the object."""
+    def _object(self):
         pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=self.client)
         lin, ang = p.getBaseVelocity(self.obj, physicsClientId=self.client)
         rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return np.asarray(pos), rot, np.asarray(lin), np.asarray(ang)
+
+    def grasp_point(self) -> tuple[np.ndarray, np.ndarray]:
+        """World position and velocity of the grasp point on the object."""
+        pos, rot, lin, ang = self._object()
         r = rot @ self.local
-        return np.asarray(pos) + r, np.asarray(lin) + np.cross(ang, r)
+        return pos + r, lin + np.cross(ang, r)
 
     def apply(self, hand_world: np.ndarray, hand_vel: np.ndarray) -> None:
         if not self.held:
             return
-        gp, gv = self.grasp_point()
+        pos, rot, lin, ang = self._object()
+        r = rot @ self.local
+        gp, gv = pos + r, lin + np.cross(ang, r)
         f = self.k * (hand_world - gp) + self.d * (hand_vel - gv)
         n = float(np.linalg.norm(f))
         if n > self.max_force:
@@ -102,6 +112,17 @@ class SpringGrasp:
         p.applyExternalForce(self.body, self.link, (-f).tolist(), hand_world.tolist(), p.WORLD_FRAME,
                              physicsClientId=self.client)
         self._f = -f
+        # grip: a bounded torque that keeps the object level about the horizontal axes (a hand closed on an
+        # edge resists roll; without it four collinear grasp points would let a board roll freely)
+        kr, dr, tmax = self.grip
+        if kr > 0:
+            z = rot[:, 2]
+            tau = kr * np.array([z[1], -z[0], 0.0]) - dr * np.array([ang[0], ang[1], 0.0])
+            n = float(np.hypot(tau[0], tau[1]))
+            if n > tmax:
+                tau *= tmax / n
+            p.applyExternalTorque(self.obj, -1, tau.tolist(), p.WORLD_FRAME, physicsClientId=self.client)
+            p.applyExternalTorque(self.body, self.link, (-tau).tolist(), p.WORLD_FRAME, physicsClientId=self.client)
 
     def force(self) -> np.ndarray:
         return self._f.copy() if self.held else np.zeros(3)
