@@ -16,6 +16,7 @@ also produces a CoM reference.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -23,11 +24,13 @@ import numpy as np
 
 
 def rot2(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s], [s, c]])
+    """(2, 2) planar rotation by yaw [rad]."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array(((c, -s), (s, c)))
 
 
 def wrap(a):
+    """Angle(s) wrapped to [−π, π)."""
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 

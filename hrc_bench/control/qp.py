@@ -18,6 +18,8 @@ import scipy.sparse as sp
 
 from ..errors import SolverFailure
 
+_INF = 1e30  # OSQP_INFTY: OSQP treats bounds beyond it as infinite
+
 
 @dataclass
 class QPProblem:
@@ -39,29 +41,31 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
     `out`: the problem returned by the previous call with the same tasks and limits, refilled in place.
     """
     nv = kin.model.nv
-    if out is None or getattr(out, "_rows", None) != sum(t.dim for t in tasks if not t.diagonal):
+    stacked = [t for t in tasks if not t.diagonal]
+    m = sum(t.dim for t in stacked)
+    if out is None or getattr(out, "_rows", None) != m:
         Gs, hs = zip(*(lim.constraint(kin.q, dt) for lim in limits)) if limits else ((np.zeros((0, nv)),), (np.zeros(0),))
         out = QPProblem(np.zeros((nv, nv)), np.zeros(nv), np.vstack(Gs), np.concatenate(hs))
-        m = sum(t.dim for t in tasks if not t.diagonal)
         out._rows = m
         out._J = np.zeros((m, nv))
-        out._r = np.zeros(m)
-        out._w = np.zeros(m)
-    J, r, w = out._J, out._r, out._w
-    row = 0
+        out._e = np.zeros(m)
+        out._slices = [slice(a, a + t.dim) for a, t in zip(np.cumsum([0] + [t.dim for t in stacked]), stacked)]
+    J, E = out._J, out._e
     diag = np.full(nv, damping)
     c_diag = np.zeros(nv)
     for t in tasks:
-        e, Jt = t.compute(kin)
         if t.diagonal:
+            e, _ = t.compute(kin)
             diag[6:] += t.weight
             c_diag[6:] += t.weight * t.residual(e, dt)
-            continue
-        k = t.dim
-        J[row:row + k] = Jt
-        r[row:row + k] = t.residual(e, dt)
-        w[row:row + k] = t.weight
-        row += k
+    for t, sl in zip(stacked, out._slices):
+        e, Jt = t.compute(kin)
+        J[sl] = Jt
+        E[sl] = e
+    # r = k e / dt − v_ff row by row, W the row weights
+    gain = np.repeat([t.gain for t in stacked], [t.dim for t in stacked])
+    w = np.concatenate([t.weight for t in stacked])
+    r = gain * E / dt - np.concatenate([t.feedforward for t in stacked])
     WJ = J * w[:, None]
     np.matmul(J.T, WJ, out=out.H)
     out.H.flat[:: nv + 1] += diag
@@ -163,6 +167,7 @@ class QPSolver:
                            eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=s.max_iter, rho=s.rho,
                            adaptive_rho=s.adaptive_rho, check_termination=s.check_termination,
                            polishing=s.polishing, warm_starting=s.warm_starting, scaling=s.scaling)
+        self._ext = getattr(self._solver, "_solver", None)
 
     def _bounds(self, h):
         self._hext[:-1] = h
@@ -173,13 +178,20 @@ class QPSolver:
         return -hx[self._minus].min(axis=1), hx[self._plus].min(axis=1)
 
     def solve(self, problem: QPProblem) -> np.ndarray:
-        """(n,) the minimiser v. Sets up on first call."""
+        """(n,) the minimiser v. Sets up on first call.
+
+        The per-tick path talks to OSQP's compiled solver object (`OSQP._solver`: update_data_vec,
+        update_data_mat, solve, info, solution) because the Python wrapper's update()/solve() spend more
+        time building namespaces and looking up constants than OSQP spends solving (≈ 60 µs of 90 here).
+        """
         if self._solver is None:
             self.setup(problem)
-            kw = {}
+            kw = None
         else:
             l, u = self._bounds(problem.h)
-            kw = dict(Px=np.take(problem.H, self._plin), q=problem.c, l=l, u=u)
+            if np.any(l > u):  # OSQP would reject the update silently and solve the old problem
+                raise SolverFailure("primal infeasible (a lower bound above its upper bound)")
+            kw = dict(Px=np.take(problem.H, self._plin), q=problem.c, l=np.maximum(l, -_INF), u=np.minimum(u, _INF))
             if problem.G_version != self._G_version:
                 if problem.G[~self._Gmask].any():
                     raise SolverFailure("constraint matrix left its setup sparsity pattern")
@@ -189,13 +201,20 @@ class QPSolver:
         # a NaN or inf anywhere in H or c makes the sum non-finite; h may hold +inf but never NaN
         if not math.isfinite(problem.H.sum() + problem.c.sum()) or math.isnan(problem.h.sum()):
             raise SolverFailure("non-finite problem data")
-        if kw:
-            if np.any(kw["l"] > kw["u"]):
-                raise SolverFailure("primal infeasible (a lower bound above its upper bound)")
-            self._solver.update(**kw)
-        res = self._solver.solve(raise_error=False)
-        self.last_status = res.info.status
-        self.last_iter = res.info.iter
-        if res.info.status_val not in self._accept or not math.isfinite(res.x.sum()):
-            raise SolverFailure(res.info.status)
-        return res.x
+        ext = self._ext
+        if ext is None:  # a future OSQP without the attribute: the public (slower) path
+            if kw:
+                self._solver.update(**kw)
+            res = self._solver.solve(raise_error=False)
+            info, x = res.info, res.x
+        else:
+            if kw:
+                ext.update_data_vec(q=kw["q"], l=kw["l"], u=kw["u"])
+                ext.update_data_mat(P_x=kw["Px"], P_i=None, A_x=kw.get("Ax"), A_i=None)
+            ext.solve()
+            info, x = ext.info, ext.solution.x
+        self.last_iter = info.iter
+        self.last_status = info.status
+        if info.status_val not in self._accept or not math.isfinite(x.sum()):
+            raise SolverFailure(info.status)
+        return np.array(x)

@@ -89,14 +89,29 @@ class FrameTask(Task):
     def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
         super().__init__(weight, gain)
         self.fid = model.getFrameId(frame)
-        self.target = pin.SE3.Identity()
+        self._Rt_T = np.eye(3)  # R*ᵀ
+        self._pt = np.zeros(3)
+
+    @property
+    def target(self) -> pin.SE3:
+        """Target pose (world)."""
+        return pin.SE3(self._Rt_T.T.copy(), self._pt.copy())
+
+    @target.setter
+    def target(self, M: pin.SE3) -> None:
+        self.set_target(M.rotation, M.translation)
+
+    def set_target(self, R: np.ndarray, p: np.ndarray) -> None:
+        """R (3, 3) world orientation, p (3,) world position [m] of the target (no SE3 needed)."""
+        self._Rt_T[:] = np.asarray(R).T
+        self._pt[:] = p
 
     def compute(self, kin):
         M = kin.placement(self.fid)
-        E = M.rotation @ self.target.rotation.T
+        E = M.rotation @ self._Rt_T
         J = kin.frame_jacobian(self.fid)
         e = np.empty(6)
-        e[:3] = M.translation - self.target.translation
+        e[:3] = M.translation - self._pt
         e[3:] = pin.log3(E)
         out = np.empty_like(J)
         out[:3] = J[:3]

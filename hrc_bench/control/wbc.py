@@ -10,6 +10,7 @@ constraint, the 29 joints through position motors. All numbers are documented in
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -196,7 +197,8 @@ class G1WholeBodyController:
 
     def _set_targets(self, u, du, ref):
         for t, f in zip(self.foot_tasks, ref.feet):
-            t.target = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, f.yaw), f.pos)
+            cy, sy = math.cos(f.yaw), math.sin(f.yaw)
+            t.set_target(np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]]), f.pos)
             t.feedforward[:3] = f.vel
         self.base_task.target[:] = ref.base
         self.base_task.feedforward[:] = ref.base_vel
