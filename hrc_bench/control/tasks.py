@@ -214,6 +214,19 @@ class ComHeightTask(Task):
         return np.array([kin.com[2] - self.target]), kin.Jcom[2:3]
 
 
+class ComPlanarTask(Task):
+    """Ground projection of the centre of mass: e = c_xy − c*_xy (used by a level-2 walking generator)."""
+
+    dim = 2
+
+    def __init__(self, weight, gain: float = 1.0):
+        super().__init__(weight, gain)
+        self.target = np.zeros(2)  # [m] world
+
+    def compute(self, kin):
+        return kin.com[:2] - self.target, kin.Jcom[:2]
+
+
 class PostureTask(Task):
     """Joint posture regularisation: e = q[7:] − q*, J = [0 | I] (the floating base is left free)."""
 

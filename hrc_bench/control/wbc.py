@@ -16,15 +16,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ControllerError, SolverFailure
+from ..errors import ActionError, ControllerError, SolverFailure
 from . import command as C
 from .balance import BalanceMonitor, convex_hull, margin, sole_polygon, zmp
 from .g1_model import FEET, HANDS, PELVIS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
 from .limits import JointPositionLimit, JointVelocityLimit
-from .locomotion import GaitConfig, KinematicGait, rot2
+from .locomotion import GaitConfig, KinematicGait, LocomotionModel, rot2
 from .qp import OSQPSettings, QPSolver, build_qp
 from .shaper import DEFAULT_ACCEL, DEFAULT_RATE, CommandShaper
-from .tasks import (ComHeightTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask, PositionTask,
+from .tasks import (ComHeightTask, ComPlanarTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask, PositionTask,
                     PostureTask, UprightTask)
 
 
@@ -39,6 +39,7 @@ class WBCConfig:
     w_upright: float = 10.0  #: pelvis roll/pitch level
     w_pitch: float = 50.0  #: torso pitch
     w_com: float = 200.0  #: CoM height
+    w_com_xy: float = 100.0  #: CoM ground projection, only while the locomotion model gives one (level 2)
     w_wrist: float = 50.0  #: each wrist position
     w_posture: float = 0.05  #: joint posture regularisation
     damping: float = 1e-4  #: Tikhonov ½λ‖v‖²
@@ -80,9 +81,13 @@ class MeasuredState:
 
 
 class G1WholeBodyController:
-    """Command → q_ref for the G1. Call `reset`, then `set_command` (2 Hz) and `tick` (WBC rate)."""
+    """Command → q_ref for the G1. Call `reset`, then `set_command` (2 Hz) and `tick` (WBC rate).
 
-    def __init__(self, cfg: WBCConfig | None = None):
+    locomotion: the `LocomotionModel` (default: level-1 `KinematicGait(cfg.gait)`); a level-2 LIPM/ZMP
+    generator plugs in here and sets `LocomotionRef.com_xy`, which switches the CoM-xy task on.
+    """
+
+    def __init__(self, cfg: WBCConfig | None = None, locomotion: LocomotionModel | None = None):
         self.cfg = cfg = cfg or WBCConfig()
         self.model, data = build_model()
         self.mass = float(pin.computeTotalMass(self.model))
@@ -94,16 +99,17 @@ class G1WholeBodyController:
         self.upright_task = UprightTask(m, PELVIS, cfg.w_upright, cfg.gain)
         self.pitch_task = PitchTask(m, TORSO, cfg.w_pitch, cfg.gain)
         self.com_task = ComHeightTask(cfg.w_com, cfg.gain)
+        self.com_xy_task = ComPlanarTask(0.0, cfg.gain)
         self.wrist_tasks = [PositionTask(m, h, cfg.w_wrist, cfg.gain) for h in HANDS]
         self.posture_task = PostureTask(m, cfg.w_posture, cfg.gain_posture)
         self.tasks = [*self.foot_tasks, self.base_task, self.upright_task, self.pitch_task, self.com_task,
-                      *self.wrist_tasks, self.posture_task]
+                      self.com_xy_task, *self.wrist_tasks, self.posture_task]
         self.limits = [JointPositionLimit(m, cfg.joint_position_gain, cfg.joint_position_margin),
                        JointVelocityLimit(m, cfg.joint_velocity_scale)]
         self.solver = QPSolver(cfg.osqp)
         self.problem = None
         self.shaper = CommandShaper(cfg.shaper_rate, cfg.shaper_accel)
-        self.loco = KinematicGait(cfg.gait)
+        self.loco = locomotion if locomotion is not None else KinematicGait(cfg.gait)
         self.monitor = BalanceMonitor(cfg.balance_grace)
         self.dt = 1.0 / cfg.wbc_rate
         self.q_nominal = np.concatenate([[0, 0, 0.8, 0, 0, 0, 1], nominal_joints(m)])
@@ -182,7 +188,6 @@ class G1WholeBodyController:
         """u (11,) physical command (control/command.py); saturated to `command_limits()`."""
         u = np.asarray(u, float)
         if u.shape != (C.DIM,) or not np.isfinite(u).all():
-            from ..errors import ActionError
             raise ActionError(f"command must be a finite ({C.DIM},) array, got shape {u.shape}")
         self.shaper.set_target(u)
 
@@ -200,6 +205,11 @@ class G1WholeBodyController:
             cy, sy = math.cos(f.yaw), math.sin(f.yaw)
             t.set_target(np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]]), f.pos)
             t.feedforward[:3] = f.vel
+        if ref.com_xy is not None:
+            self.com_xy_task.target[:] = ref.com_xy
+            self.com_xy_task.weight[:] = self.cfg.w_com_xy
+        else:
+            self.com_xy_task.weight[:] = 0.0
         self.base_task.target[:] = ref.base
         self.base_task.feedforward[:] = ref.base_vel
         self.com_task.target = u[C.HCOM]

@@ -109,14 +109,17 @@ class G1Robot:
     def pre_step(self, dt: float) -> None:
         """Call before every physics step of dt [s]; runs the WBC when one of its periods has elapsed."""
         self._t_acc += dt
-        if self._t_acc + 1e-9 < self.ctrl.dt:
+        T = self.ctrl.dt
+        if self._t_acc + 1e-9 < T:
             return
-        self._t_acc -= self.ctrl.dt
+        n = int((self._t_acc + 1e-9) // T)  # > 1 only when the WBC runs faster than the physics
+        self._t_acc -= n * T
         q_meas = self.measured_q()
         self.ctrl.pull_back(q_meas[:2])
         s = self.ctrl.measure(q_meas)
-        self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), self.ctrl.dt)
-        q = self.ctrl.tick()
+        self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), n * T)
+        for _ in range(n):
+            q = self.ctrl.tick()
         self._apply(q, self.ctrl.v_ref)
 
     def state(self) -> G1State:

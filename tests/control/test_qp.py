@@ -62,3 +62,20 @@ def test_controller_falls_back_to_holding_q_ref_when_the_qp_fails():
     np.testing.assert_array_equal(q, q_before)
     assert np.all(c.v_ref == 0.0) and np.all(c.loco.v_body == 0.0)
     assert np.isfinite(q).all()
+
+
+def test_unreachable_wrist_targets_raise_a_controller_error():
+    from hrc_bench.errors import ControllerError
+    c = G1WholeBodyController()
+    with pytest.raises(ControllerError, match="unreachable"):
+        c.reset((0, 0, 0), c.default_wrists + np.array([[1.0, 0, 0], [1.0, 0, 0]]))
+
+
+def test_bad_commands_are_rejected_with_a_typed_error():
+    from hrc_bench.errors import ActionError
+    c = G1WholeBodyController()
+    c.reset()
+    with pytest.raises(ActionError):
+        c.set_command(np.full(11, np.nan))
+    with pytest.raises(ActionError):
+        c.set_command(np.zeros(5))

@@ -4,7 +4,7 @@ import pinocchio as pin
 import pytest
 
 from hrc_bench.control.g1_model import FEET, HANDS, PELVIS, TORSO, build_model, nominal_joints
-from hrc_bench.control.tasks import (ComHeightTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask,
+from hrc_bench.control.tasks import (ComHeightTask, ComPlanarTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask,
                                      PositionTask, PostureTask, UprightTask)
 
 MODEL, _ = build_model()
@@ -25,7 +25,9 @@ def _tasks():
     ps.target[:] = [0.3, -0.2, 0.8]
     po = PostureTask(m, 1.0)
     po.target[:] = rng.normal(size=m.nv - 6) * 0.1
-    return [ft, FrameTask(m, FEET[1], 1.0), pb, UprightTask(m, PELVIS, 1.0), pt, ch, ps, po]
+    cp = ComPlanarTask(1.0)
+    cp.target[:] = [0.05, 0.0]
+    return [ft, FrameTask(m, FEET[1], 1.0), pb, UprightTask(m, PELVIS, 1.0), pt, ch, cp, ps, po]
 
 
 def _random_q(rng):

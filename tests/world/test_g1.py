@@ -128,3 +128,16 @@ def test_two_clients_are_independent():
     finally:
         p.disconnect(a)
         p.disconnect(b)
+
+
+@pytest.mark.parametrize("rate", [100.0, 480.0])
+def test_wbc_rates_that_do_not_divide_or_exceed_the_physics_rate(rate):
+    from hrc_bench.control.wbc import WBCConfig
+    from hrc_bench.world.g1_script import Phase
+    cid = make_world()
+    try:
+        robot = G1Robot(cid, WBCConfig(wbc_rate=rate))
+        (r,) = run_script(robot, cid, [Phase("walk", 3.0, v=(0.5, 0.0, 0.0))])
+        assert r.v_rel_err < 0.10 and r.qp_failures == 0, r
+    finally:
+        p.disconnect(cid)
