@@ -11,6 +11,8 @@ positive inside.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .g1_model import SOLE_CORNERS
@@ -32,16 +34,19 @@ def zmp(com: np.ndarray, mass: float, hand_pos: np.ndarray, hand_forces: np.ndar
 
 def sole_polygon(foot_xy: np.ndarray, foot_yaw: float) -> np.ndarray:
     """(4, 2) sole corners of one foot on the floor, from its ankle_roll_link position (2,) and yaw."""
-    c, s = np.cos(foot_yaw), np.sin(foot_yaw)
-    R = np.array([[c, -s], [s, c]])
-    return foot_xy + SOLE_CORNERS @ R.T
+    c, s = math.cos(foot_yaw), math.sin(foot_yaw)
+    return np.asarray(foot_xy) + SOLE_CORNERS @ np.array([[c, s], [-s, c]])
 
 
-def convex_hull(points: np.ndarray) -> np.ndarray:
+def convex_hull(points) -> np.ndarray:
     """(k, 2) counter-clockwise convex hull (Andrew's monotone chain) of (n, 2) points."""
-    pts = sorted(map(tuple, points))
+    return np.array(_hull([tuple(map(float, p)) for p in points]))
+
+
+def _hull(pts: list) -> list:
+    pts = sorted(pts)
     if len(pts) <= 2:
-        return np.array(pts)
+        return pts
 
     def cross(o, a, b):
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
@@ -55,25 +60,39 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
         while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
             upper.pop()
         upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
+    return lower[:-1] + upper[:-1]
 
 
-def margin(point: np.ndarray, polygon: np.ndarray) -> float:
+def margin(point, polygon) -> float:
     """Signed distance [m] of point (2,) to the boundary of a CCW convex polygon (k, 2); > 0 inside."""
-    if not np.all(np.isfinite(point)) or len(polygon) < 3:
-        return -np.inf
-    a = polygon
-    b = np.roll(polygon, -1, axis=0)
-    e = b - a
-    L = np.linalg.norm(e, axis=1)
-    # signed distance to each edge line, positive on the inner (left) side
-    d = (e[:, 0] * (point[1] - a[:, 1]) - e[:, 1] * (point[0] - a[:, 0])) / L
-    if np.all(d >= 0):
-        return float(d.min())
-    # outside: Euclidean distance to the nearest edge segment
-    t = np.clip(((point - a) * e).sum(1) / L**2, 0.0, 1.0)
-    nearest = a + t[:, None] * e
-    return -float(np.min(np.linalg.norm(point - nearest, axis=1)))
+    px, py = float(point[0]), float(point[1])
+    poly = [(float(a), float(b)) for a, b in polygon]
+    if not (math.isfinite(px) and math.isfinite(py)) or len(poly) < 3:
+        return -math.inf
+    inside = math.inf
+    outside = math.inf
+    for i, (ax, ay) in enumerate(poly):
+        bx, by = poly[(i + 1) % len(poly)]
+        ex, ey = bx - ax, by - ay
+        L2 = ex * ex + ey * ey
+        d = (ex * (py - ay) - ey * (px - ax)) / math.sqrt(L2)  # > 0 on the inner (left) side
+        inside = min(inside, d)
+        t = min(max(((px - ax) * ex + (py - ay) * ey) / L2, 0.0), 1.0)
+        outside = min(outside, math.hypot(px - ax - t * ex, py - ay - t * ey))
+    return inside if inside >= 0 else -outside
+
+
+def support_margin(com, mass, hand_pos, hand_forces, feet_xy, feet_yaw) -> float:
+    """Margin [m] of the quasi-static ZMP inside the hull of the given feet's soles (k feet: (k, 2), (k,))."""
+    pts = []
+    for (fx, fy), yaw in zip(feet_xy, feet_yaw):
+        c, s = math.cos(yaw), math.sin(yaw)
+        for cx, cy in _CORNERS:
+            pts.append((fx + c * cx - s * cy, fy + s * cx + c * cy))
+    return margin(zmp(com, mass, hand_pos, hand_forces), _hull(pts))
+
+
+_CORNERS = [tuple(map(float, c)) for c in SOLE_CORNERS]
 
 
 class BalanceMonitor:

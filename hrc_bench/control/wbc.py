@@ -18,7 +18,7 @@ import pinocchio as pin
 
 from ..errors import ActionError, ControllerError, SolverFailure
 from . import command as C
-from .balance import BalanceMonitor, convex_hull, margin, sole_polygon, zmp
+from .balance import BalanceMonitor, support_margin
 from .g1_model import FEET, HANDS, PELVIS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
 from .limits import JointPositionLimit, JointVelocityLimit
 from .locomotion import GaitConfig, KinematicGait, LocomotionModel, rot2
@@ -118,6 +118,7 @@ class G1WholeBodyController:
         self.q_ref = self.q_nominal.copy()
         self.v_ref = np.zeros(m.nv)
         self._fids = {n: m.getFrameId(n) for n in (*FEET, *HANDS, PELVIS, TORSO)}
+        self._measure_fids = [self._fids[n] for n in (*FEET, *HANDS, PELVIS, TORSO)]
         self._stand_on_floor(self.q_nominal)
         self.default_wrists = self._heading_wrists(self.q_nominal)
 
@@ -265,23 +266,20 @@ class G1WholeBodyController:
 
     # ------------------------------------------------------------------ measurement
     def measure(self, q: np.ndarray) -> MeasuredState:
-        """Kinematic quantities of configuration q (nq,) (forward kinematics only, ~10 µs)."""
+        """Kinematic quantities of configuration q (nq,) (forward kinematics only)."""
         m, d = self.model, self.kin_meas.data
         pin.forwardKinematics(m, d, q)
-        pin.updateFramePlacements(m, d)
-        com = pin.centerOfMass(m, d, q, False).copy()
-        fid = self._fids
-        Rp = d.oMf[fid[PELVIS]].rotation
-        feet = np.array([d.oMf[fid[f]].translation for f in FEET])
-        fyaw = np.array([np.arctan2(d.oMf[fid[f]].rotation[1, 0], d.oMf[fid[f]].rotation[0, 0]) for f in FEET])
-        return MeasuredState(com, PitchTask.pitch_of(d.oMf[fid[TORSO]].rotation),
-                             np.array([d.oMf[fid[h]].translation for h in HANDS]), feet, fyaw,
-                             np.array([q[0], q[1], np.arctan2(Rp[1, 0], Rp[0, 0])]))
+        com = pin.centerOfMass(m, d, pin.KinematicLevel.POSITION, False).copy()
+        oMf = [pin.updateFramePlacement(m, d, i) for i in self._measure_fids]
+        Rl, Rr, Rp, Rt = (M.rotation for M in (oMf[0], oMf[1], oMf[4], oMf[5]))
+        feet = np.array([oMf[0].translation, oMf[1].translation])
+        fyaw = np.array([math.atan2(Rl[1, 0], Rl[0, 0]), math.atan2(Rr[1, 0], Rr[0, 0])])
+        return MeasuredState(com, PitchTask.pitch_of(Rt), np.array([oMf[2].translation, oMf[3].translation]),
+                             feet, fyaw, np.array([q[0], q[1], math.atan2(Rp[1, 0], Rp[0, 0])]))
 
     def balance_margin(self, s: MeasuredState, hand_forces: np.ndarray) -> float:
         """Signed distance [m] of the quasi-static ZMP (hand forces (2, 3) [N] world) to the support polygon."""
         feet = [i for i in range(2) if self.cfg.support == "feet_hull" or s.feet[i, 2] < SOLE_HEIGHT + 0.01]
         if not feet:
             return -np.inf
-        poly = convex_hull(np.vstack([sole_polygon(s.feet[i, :2], s.feet_yaw[i]) for i in feet]))
-        return margin(zmp(s.com, self.mass, s.wrists, hand_forces), poly)
+        return support_margin(s.com, self.mass, s.wrists, hand_forces, s.feet[feet, :2], s.feet_yaw[feet])

@@ -35,3 +35,15 @@ def test_monitor_needs_the_margin_negative_for_longer_than_the_grace_time():
     assert m.lost
     m.update(0.05, 0.01)
     assert not m.lost
+
+
+def test_support_margin_of_two_feet_matches_the_generic_hull():
+    from hrc_bench.control.balance import sole_polygon, support_margin
+    feet = np.array([[0.0, 0.12], [0.05, -0.12]])
+    yaw = np.array([0.1, -0.2])
+    com = np.array([0.03, 0.01, 0.7])
+    hands = np.zeros((2, 3))
+    poly = convex_hull(np.vstack([sole_polygon(feet[i], yaw[i]) for i in range(2)]))
+    m = support_margin(com, 33.0, hands, np.zeros((2, 3)), feet, yaw)
+    assert np.isclose(m, margin(com[:2], poly))
+    assert 0.0 < m < 0.1
