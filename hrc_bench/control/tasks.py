@@ -160,11 +160,15 @@ class PlanarBaseTask(Task):
 
 
 class UprightTask(Task):
-    """Roll/pitch of a frame kept level: e = [R₂₀, R₂₁] (z-components of its x and y axes), target 0."""
+    """Roll/pitch of a frame kept level: e = [R₂₀, R₂₁] (z-components of its x and y axes), target 0.
 
-    dim = 2
+    axes selects the rows: (0, 1) both (pelvis), (1,) only R₂₁ = sin(roll)·cos(pitch) (torso roll, whose
+    pitch has its own task).
+    """
 
-    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0, axes=(0, 1)):
+        self.axes = tuple(axes)
+        self.dim = len(self.axes)
         super().__init__(weight, gain)
         self.fid = model.getFrameId(frame)
 
@@ -172,10 +176,12 @@ class UprightTask(Task):
         R = kin.placement(self.fid).rotation
         J = kin.frame_jacobian(self.fid)
         # d R2j = (ω × R[:, j])_z = ω_x R1j − ω_y R0j
-        out = np.empty((2, J.shape[1]))
-        out[0] = R[1, 0] * J[3] - R[0, 0] * J[4]
-        out[1] = R[1, 1] * J[3] - R[0, 1] * J[4]
-        return np.array([R[2, 0], R[2, 1]]), out
+        out = np.empty((self.dim, J.shape[1]))
+        e = np.empty(self.dim)
+        for k, j in enumerate(self.axes):
+            out[k] = R[1, j] * J[3] - R[0, j] * J[4]
+            e[k] = R[2, j]
+        return e, out
 
 
 class PitchTask(Task):

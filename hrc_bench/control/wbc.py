@@ -37,10 +37,11 @@ class WBCConfig:
     w_foot: tuple = (1000.0, 1000.0, 1000.0, 300.0, 300.0, 300.0)  #: stance/swing foot pose (pos, rot)
     w_base: tuple = (100.0, 100.0, 100.0)  #: pelvis x, y, yaw
     w_upright: float = 10.0  #: pelvis roll/pitch level
-    w_pitch: float = 50.0  #: torso pitch
-    w_com: float = 200.0  #: CoM height
+    w_pitch: float = 300.0  #: torso pitch
+    w_torso_roll: float = 300.0  #: torso roll kept level (else the QP lowers the CoM by rolling the waist)
+    w_com: float = 1000.0  #: CoM height (above the wrists: an unreachable hand target must not crouch the robot)
     w_com_xy: float = 100.0  #: CoM ground projection, only while the locomotion model gives one (level 2)
-    w_wrist: float = 50.0  #: each wrist position
+    w_wrist: float = 30.0  #: each wrist position
     w_posture: float = 0.05  #: joint posture regularisation
     damping: float = 1e-4  #: Tikhonov ½λ‖v‖²
     gain: float = 0.2  #: task gain k for every task but posture (time constant dt/k ≈ 42 ms at 120 Hz)
@@ -52,7 +53,7 @@ class WBCConfig:
     # --- command shaper and ranges (after saturation) ---
     shaper_rate: tuple = tuple(DEFAULT_RATE)  #: |du/dt| per channel
     shaper_accel: tuple = tuple(DEFAULT_ACCEL)  #: |d²u/dt²| per channel
-    com_range: tuple = (-0.15, 0.02)  #: H_com bounds relative to the reset stance [m]
+    com_range: tuple = (-0.12, 0.01)  #: H_com bounds relative to the reset stance [m] (reachable within 5 mm)
     pitch_range: tuple = (-0.1, 0.4)  #: torso pitch bounds [rad]
     wrist_range: float = 0.25  #: |Δp| per axis [m]
     gait: GaitConfig = field(default_factory=GaitConfig)  #: level-1 locomotion
@@ -98,11 +99,13 @@ class G1WholeBodyController:
         self.base_task = PlanarBaseTask(m, PELVIS, cfg.w_base, cfg.gain)
         self.upright_task = UprightTask(m, PELVIS, cfg.w_upright, cfg.gain)
         self.pitch_task = PitchTask(m, TORSO, cfg.w_pitch, cfg.gain)
+        self.torso_roll_task = UprightTask(m, TORSO, cfg.w_torso_roll, cfg.gain, axes=(1,))
         self.com_task = ComHeightTask(cfg.w_com, cfg.gain)
         self.com_xy_task = ComPlanarTask(0.0, cfg.gain)
         self.wrist_tasks = [PositionTask(m, h, cfg.w_wrist, cfg.gain) for h in HANDS]
         self.posture_task = PostureTask(m, cfg.w_posture, cfg.gain_posture)
-        self.tasks = [*self.foot_tasks, self.base_task, self.upright_task, self.pitch_task, self.com_task,
+        self.tasks = [*self.foot_tasks, self.base_task, self.upright_task, self.pitch_task, self.torso_roll_task,
+                      self.com_task,
                       self.com_xy_task, *self.wrist_tasks, self.posture_task]
         self.limits = [JointPositionLimit(m, cfg.joint_position_gain, cfg.joint_position_margin),
                        JointVelocityLimit(m, cfg.joint_velocity_scale)]
