@@ -109,32 +109,48 @@ class KinematicGait:
 
     def nominal_foot(self, i: int, t_ahead: float) -> tuple[np.ndarray, float]:
         """Where foot i lands: base predicted t_ahead [s] ahead, plus half a stance of travel (Raibert)."""
-        yaw = self.base[2] + self.v_body[2] * t_ahead
-        ym = 0.5 * (self.base[2] + yaw)
-        xy = self.base[:2] + rot2(ym) @ self.v_body[:2] * t_ahead
+        x, y, yaw = self._nominal(i, t_ahead)
+        return np.array([x, y]), yaw
+
+    def _nominal(self, i: int, t: float) -> tuple[float, float, float]:
+        bx, by, byaw = self.base
+        vx, vy, w = self.v_body
+        yaw = byaw + w * t
+        c, s = math.cos(byaw + 0.5 * w * t), math.sin(byaw + 0.5 * w * t)  # mid-interval heading
+        x = bx + (c * vx - s * vy) * t
+        y = by + (s * vx + c * vy) * t
         half = 0.5 * self.cfg.swing_time
-        yaw_l = yaw + self.v_body[2] * half
-        # rotation about the base while turning: place the foot where its hip will be mid-stance
-        xy_l = xy + rot2(yaw_l) @ self.offsets[i] + rot2(yaw) @ self.v_body[:2] * half
-        return xy_l, float(yaw_l)
+        yaw_l = yaw + w * half
+        # the foot goes under its hip at mid-stance: offset rotated by the landing yaw, plus half the travel
+        cl, sl = math.cos(yaw_l), math.sin(yaw_l)
+        cy, sy = math.cos(yaw), math.sin(yaw)
+        ox, oy = self.offsets[i]
+        x += cl * ox - sl * oy + (cy * vx - sy * vy) * half
+        y += sl * ox + cl * oy + (sy * vx + cy * vy) * half
+        return x, y, yaw_l
 
     def _needs_step(self, v_cmd) -> bool:
-        if np.any(np.abs(v_cmd) > self.cfg.moving_eps) or np.any(np.abs(self.v_body) > self.cfg.moving_eps):
+        eps = self.cfg.moving_eps
+        if max(abs(v_cmd[0]), abs(v_cmd[1]), abs(v_cmd[2]), *map(abs, self.v_body)) > eps:
             return True
         for i, f in enumerate(self.feet):
-            xy, yaw = self.nominal_foot(i, 0.0)
-            if np.linalg.norm(f.pos[:2] - xy) > self.cfg.settle_eps or abs(wrap(f.yaw - yaw)) > 2 * self.cfg.settle_eps:
+            x, y, yaw = self._nominal(i, 0.0)
+            if (math.hypot(f.pos[0] - x, f.pos[1] - y) > self.cfg.settle_eps
+                    or abs(wrap(f.yaw - yaw)) > 2 * self.cfg.settle_eps):
                 return True
         return False
 
     def step(self, v_cmd, dt):
         """v_cmd (3,) shaped (v_x, v_y, ω) in the heading frame; dt [s]. Returns the new reference."""
         c = self.cfg
-        v_sat = np.clip(v_cmd, self.vmin, self.vmax)
-        self.v_body += (v_sat - self.v_body) * (1.0 - np.exp(-dt / c.tau))
-        R = rot2(self.base[2] + 0.5 * self.v_body[2] * dt)
-        self.base[:2] += R @ self.v_body[:2] * dt
-        self.base[2] = wrap(self.base[2] + self.v_body[2] * dt)
+        v_sat = np.minimum(np.maximum(v_cmd, self.vmin), self.vmax)
+        self.v_body += (v_sat - self.v_body) * (1.0 - math.exp(-dt / c.tau))
+        vx, vy, w = self.v_body
+        h = self.base[2] + 0.5 * w * dt
+        ch, sh = math.cos(h), math.sin(h)
+        self.base[0] += (ch * vx - sh * vy) * dt
+        self.base[1] += (sh * vx + ch * vy) * dt
+        self.base[2] = wrap(self.base[2] + w * dt)
 
         if self.swing < 0 and self._needs_step(v_sat):
             self.swing = self.next_swing
@@ -146,24 +162,22 @@ class KinematicGait:
         if self.swing >= 0:
             i = self.swing
             f = self.feet[i]
-            self.phase = min(self.phase + dt / c.swing_time, 1.0)
+            T = c.swing_time
+            self.phase = min(self.phase + dt / T, 1.0)
             s = self.phase
-            t_left = (1.0 - s) * c.swing_time
-            xy, yaw = self.nominal_foot(i, t_left)
-            other = self.feet[1 - i].pos[:2]
-            d = xy - other
-            n = np.linalg.norm(d)
+            x, y, yaw = self._nominal(i, (1.0 - s) * T)
+            ox, oy = self.feet[1 - i].pos[0], self.feet[1 - i].pos[1]
+            n = math.hypot(x - ox, y - oy)
             if n > c.max_step:
-                xy = other + d * (c.max_step / n)
+                x, y = ox + (x - ox) * (c.max_step / n), oy + (y - oy) * (c.max_step / n)
             # smooth horizontal interpolation (C1 smoothstep) and a raised cosine in height
             b = s * s * (3.0 - 2.0 * s)
-            db = 6.0 * s * (1.0 - s) / c.swing_time
-            new = np.empty(3)
-            new[:2] = self._lift[:2] + (xy - self._lift[:2]) * b
-            new[2] = self.foot_z + 0.5 * c.step_height * (1.0 - np.cos(2.0 * np.pi * s))
-            f.vel = np.array([*((xy - self._lift[:2]) * db),
-                              c.step_height * np.pi * np.sin(2.0 * np.pi * s) / c.swing_time])
-            f.pos = new
+            db = 6.0 * s * (1.0 - s) / T
+            lx, ly = self._lift[0], self._lift[1]
+            f.pos = np.array([lx + (x - lx) * b, ly + (y - ly) * b,
+                              self.foot_z + 0.5 * c.step_height * (1.0 - math.cos(2.0 * math.pi * s))])
+            f.vel = np.array([(x - lx) * db, (y - ly) * db,
+                              c.step_height * math.pi * math.sin(2.0 * math.pi * s) / T])
             f.yaw = float(self._lift_yaw + wrap(yaw - self._lift_yaw) * b)
             if s >= 1.0:
                 f.pos[2] = self.foot_z

@@ -46,6 +46,8 @@ class CommandShaper:
     def step(self, dt: float) -> np.ndarray:
         """Advance by dt [s]; returns the shaped reference (11,) (a view, do not keep)."""
         e = self.target - self.value
+        if not (e.any() or self.velocity.any()):  # at rest on the target: nothing to do
+            return self.value
         adt = self.accel * dt
         # largest speed n·a·dt from which the discrete deceleration v, v − a dt, …, a dt still stops on
         # the target: dt · a dt · n(n+1)/2 = |e|
