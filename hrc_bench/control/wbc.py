@@ -220,15 +220,18 @@ class G1WholeBodyController:
         self.com_task.feedforward[0] = du[C.HCOM]
         self.pitch_task.target = u[C.PITCH]
         self.pitch_task.feedforward[0] = du[C.PITCH]
-        targets = self.wrist_world(u[5:11], ref.base)
         Rb = rot2(ref.base[2])
-        for k, t in enumerate(self.wrist_tasks):
-            t.target[:] = targets[k]
-            r = targets[k, :2] - ref.base[:2]
-            ff = np.empty(3)
-            ff[:2] = ref.base_vel[:2] + ref.base_vel[2] * np.array([-r[1], r[0]]) + Rb @ du[5 + 3 * k:7 + 3 * k]
-            ff[2] = du[7 + 3 * k]
-            t.feedforward[:] = ff
+        local = self.wrist_base + u[5:11].reshape(2, 3)
+        targets = local.copy()
+        r = local[:, :2] @ Rb.T  # hand relative to the base, world axes
+        targets[:, :2] = ref.base[:2] + r
+        # d/dt of base + R(yaw) local: base velocity + ω × r + R(yaw) d(local)/dt
+        dloc = du[5:11].reshape(2, 3)
+        ff = dloc.copy()
+        ff[:, :2] = ref.base_vel[:2] + ref.base_vel[2] * r[:, ::-1] * (-1.0, 1.0) + dloc[:, :2] @ Rb.T
+        left, right = self.wrist_tasks
+        left.target[:], right.target[:] = targets
+        left.feedforward[:], right.feedforward[:] = ff
 
     def _solve_tick(self, dt, advance=True):
         if advance:
