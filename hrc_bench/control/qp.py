@@ -49,7 +49,8 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
         out._rows = m
         out._J = np.zeros((m, nv))
         out._e = np.zeros(m)
-        out._slices = [slice(a, a + t.dim) for a, t in zip(np.cumsum([0] + [t.dim for t in stacked]), stacked)]
+        starts = np.cumsum([0] + [t.dim for t in stacked])
+        out._views = [(out._e[a:a + t.dim], out._J[a:a + t.dim]) for a, t in zip(starts, stacked)]
     J, E = out._J, out._e
     diag = np.full(nv, damping)
     c_diag = np.zeros(nv)
@@ -58,12 +59,14 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
             e, _ = t.compute(kin)
             diag[6:] += t.weight
             c_diag[6:] += t.weight * t.residual(e, dt)
-    for t, sl in zip(stacked, out._slices):
-        e, Jt = t.compute(kin)
-        J[sl] = Jt
-        E[sl] = e
+    for t, (Ev, Jv) in zip(stacked, out._views):
+        t.compute_into(kin, Ev, Jv)
     # r = k e / dt − v_ff row by row, W the row weights
-    gain = np.repeat([t.gain for t in stacked], [t.dim for t in stacked])
+    gains = tuple(t.gain for t in stacked)
+    if gains != getattr(out, "_gains", None):
+        out._gains = gains
+        out._gain = np.repeat(gains, [t.dim for t in stacked])
+    gain = out._gain
     w = np.concatenate([t.weight for t in stacked])
     r = gain * E / dt - np.concatenate([t.feedforward for t in stacked])
     WJ = J * w[:, None]

@@ -10,6 +10,8 @@ All tasks read a shared `Kinematics` snapshot so that one forward-kinematics pas
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -61,6 +63,12 @@ class Task:
         """(e (dim,), J (dim, nv)) at the configuration of kin (one pass, shared intermediates)."""
         raise NotImplementedError
 
+    def compute_into(self, kin: Kinematics, e_out: np.ndarray, J_out: np.ndarray) -> None:
+        """Write e into e_out (dim,) and J into J_out (dim, nv) — what build_qp calls (no temporaries)."""
+        e, J = self.compute(kin)
+        e_out[:] = e
+        J_out[:] = J
+
     def error(self, kin: Kinematics) -> np.ndarray:
         """(dim,) task error e(q)."""
         return self.compute(kin)[0]
@@ -107,16 +115,19 @@ class FrameTask(Task):
         self._pt[:] = p
 
     def compute(self, kin):
+        e = np.empty(6)
+        out = np.empty((6, kin.model.nv))
+        self.compute_into(kin, e, out)
+        return e, out
+
+    def compute_into(self, kin, e, out):
         M = kin.placement(self.fid)
         E = M.rotation @ self._Rt_T
         J = kin.frame_jacobian(self.fid)
-        e = np.empty(6)
-        e[:3] = M.translation - self._pt
+        np.subtract(M.translation, self._pt, out=e[:3])
         e[3:] = pin.log3(E)
-        out = np.empty_like(J)
         out[:3] = J[:3]
-        out[3:] = (pin.Jlog3(E) @ E.T) @ J[3:]
-        return e, out
+        np.matmul(pin.Jlog3(E) @ E.T, J[3:], out=out[3:])
 
 
 class PositionTask(Task):
@@ -134,29 +145,42 @@ class PositionTask(Task):
 
 
 class PlanarBaseTask(Task):
-    """Planar pose of a frame: e = [x − x*, y − y*, wrap(yaw − yaw*)], yaw = atan2(R₁₀, R₀₀)."""
+    """Planar pose of a frame: e = [x − x*, y − y*, wrap(yaw − yaw*)], yaw = atan2(R₁₀, R₀₀).
 
-    dim = 3
+    level=True appends the two rows of `UprightTask` (R₂₀, R₂₁ → 0) on the same frame: one task, one
+    placement and Jacobian lookup, for the pelvis.
+    """
 
-    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0, level: bool = False):
+        self.level = level
+        self.dim = 5 if level else 3
         super().__init__(weight, gain)
         self.fid = model.getFrameId(frame)
         self.target = np.zeros(3)  # (x [m], y [m], yaw [rad]) world
 
     def compute(self, kin):
+        e, out = np.empty(self.dim), np.empty((self.dim, kin.model.nv))
+        self.compute_into(kin, e, out)
+        return e, out
+
+    def compute_into(self, kin, e, out):
         M = kin.placement(self.fid)
-        R = M.rotation
-        p = M.translation
-        r00, r10, r20 = R[0, 0], R[1, 0], R[2, 0]
-        dyaw = (np.arctan2(r10, r00) - self.target[2] + np.pi) % (2 * np.pi) - np.pi
-        e = np.array([p[0] - self.target[0], p[1] - self.target[1], dyaw])
+        (r00, r01, _), (r10, r11, _), (r20, r21, _) = M.rotation.tolist()
+        px, py, _ = M.translation.tolist()
+        tx, ty, tyaw = self.target.tolist()
+        e[0] = px - tx
+        e[1] = py - ty
+        e[2] = (math.atan2(r10, r00) - tyaw + math.pi) % (2 * math.pi) - math.pi
         J = kin.frame_jacobian(self.fid)
         n = r00 * r00 + r10 * r10
-        # d yaw = ω_z − (R00 R20 ω_x + R10 R20 ω_y) / n   (from Ṙ = [ω]× R)
-        out = np.empty((3, J.shape[1]))
         out[:2] = J[:2]
+        # d yaw = ω_z − (R00 R20 ω_x + R10 R20 ω_y) / n   (from Ṙ = [ω]× R)
         out[2] = J[5] - (r00 * r20 / n) * J[3] - (r10 * r20 / n) * J[4]
-        return e, out
+        if self.level:  # d R2j = ω_x R1j − ω_y R0j
+            e[3] = r20
+            e[4] = r21
+            out[3] = r10 * J[3] - r00 * J[4]
+            out[4] = r11 * J[3] - r01 * J[4]
 
 
 class UprightTask(Task):
@@ -185,11 +209,14 @@ class UprightTask(Task):
 
 
 class PitchTask(Task):
-    """Forward pitch of a frame (torso): α = −asin(R₂₀) (ZYX Euler pitch, forward lean positive); e = α − α*."""
+    """Forward pitch of a frame (torso): α = −asin(R₂₀) (ZYX Euler pitch, forward lean positive); e = α − α*.
 
-    dim = 1
+    roll=True appends the row R₂₁ → 0 (sin(roll)·cos(pitch): the frame's roll kept level).
+    """
 
-    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0):
+    def __init__(self, model: pin.Model, frame: str, weight, gain: float = 1.0, roll: bool = False):
+        self.roll = roll
+        self.dim = 2 if roll else 1
         super().__init__(weight, gain)
         self.fid = model.getFrameId(frame)
         self.target = 0.0  # [rad]
@@ -199,12 +226,20 @@ class PitchTask(Task):
         return float(-np.arcsin(np.clip(R[2, 0], -1.0, 1.0)))
 
     def compute(self, kin):
-        R = kin.placement(self.fid).rotation
+        e, out = np.empty(self.dim), np.empty((self.dim, kin.model.nv))
+        self.compute_into(kin, e, out)
+        return e, out
+
+    def compute_into(self, kin, e, out):
+        (r00, r01, _), (r10, r11, _), (r20, r21, _) = kin.placement(self.fid).rotation.tolist()
         J = kin.frame_jacobian(self.fid)
-        r20 = min(max(R[2, 0], -1.0), 1.0)
-        s = -1.0 / np.sqrt(max(1.0 - r20 * r20, 1e-9))
-        out = (s * R[1, 0]) * J[3] - (s * R[0, 0]) * J[4]
-        return np.array([-np.arcsin(r20) - self.target]), out[None, :]
+        r20 = min(max(r20, -1.0), 1.0)
+        s = -1.0 / math.sqrt(max(1.0 - r20 * r20, 1e-9))
+        e[0] = -math.asin(r20) - self.target
+        out[0] = (s * r10) * J[3] - (s * r00) * J[4]
+        if self.roll:
+            e[1] = r21
+            out[1] = r11 * J[3] - r01 * J[4]
 
 
 class ComHeightTask(Task):

@@ -25,7 +25,7 @@ from .locomotion import GaitConfig, KinematicGait, LocomotionModel, rot2
 from .qp import OSQPSettings, QPSolver, build_qp
 from .shaper import DEFAULT_ACCEL, DEFAULT_RATE, CommandShaper
 from .tasks import (ComHeightTask, ComPlanarTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask, PositionTask,
-                    PostureTask, UprightTask)
+                    PostureTask)
 
 
 @dataclass
@@ -96,17 +96,15 @@ class G1WholeBodyController:
         self.kin_meas = Kinematics(self.model)
         m = self.model
         self.foot_tasks = [FrameTask(m, f, cfg.w_foot, cfg.gain) for f in FEET]
-        self.base_task = PlanarBaseTask(m, PELVIS, cfg.w_base, cfg.gain)
-        self.upright_task = UprightTask(m, PELVIS, cfg.w_upright, cfg.gain)
-        self.pitch_task = PitchTask(m, TORSO, cfg.w_pitch, cfg.gain)
-        self.torso_roll_task = UprightTask(m, TORSO, cfg.w_torso_roll, cfg.gain, axes=(1,))
+        # pelvis: x, y, yaw + level (roll/pitch) rows; torso: pitch + roll-level row
+        self.base_task = PlanarBaseTask(m, PELVIS, (*cfg.w_base, cfg.w_upright, cfg.w_upright), cfg.gain, level=True)
+        self.pitch_task = PitchTask(m, TORSO, (cfg.w_pitch, cfg.w_torso_roll), cfg.gain, roll=True)
         self.com_task = ComHeightTask(cfg.w_com, cfg.gain)
         self.com_xy_task = ComPlanarTask(0.0, cfg.gain)
         self.wrist_tasks = [PositionTask(m, h, cfg.w_wrist, cfg.gain) for h in HANDS]
         self.posture_task = PostureTask(m, cfg.w_posture, cfg.gain_posture)
-        self.tasks = [*self.foot_tasks, self.base_task, self.upright_task, self.pitch_task, self.torso_roll_task,
-                      self.com_task,
-                      self.com_xy_task, *self.wrist_tasks, self.posture_task]
+        self.tasks = [*self.foot_tasks, self.base_task, self.pitch_task, self.com_task, self.com_xy_task,
+                      *self.wrist_tasks, self.posture_task]
         self.limits = [JointPositionLimit(m, cfg.joint_position_gain, cfg.joint_position_margin),
                        JointVelocityLimit(m, cfg.joint_velocity_scale)]
         self.solver = QPSolver(cfg.osqp)
@@ -215,7 +213,7 @@ class G1WholeBodyController:
         else:
             self.com_xy_task.weight[:] = 0.0
         self.base_task.target[:] = ref.base
-        self.base_task.feedforward[:] = ref.base_vel
+        self.base_task.feedforward[:3] = ref.base_vel
         self.com_task.target = u[C.HCOM]
         self.com_task.feedforward[0] = du[C.HCOM]
         self.pitch_task.target = u[C.PITCH]

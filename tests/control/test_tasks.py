@@ -27,7 +27,11 @@ def _tasks():
     po.target[:] = rng.normal(size=m.nv - 6) * 0.1
     cp = ComPlanarTask(1.0)
     cp.target[:] = [0.05, 0.0]
-    return [ft, FrameTask(m, FEET[1], 1.0), pb, UprightTask(m, PELVIS, 1.0), UprightTask(m, TORSO, 1.0, axes=(1,)), pt, ch, cp, ps, po]
+    pbl = PlanarBaseTask(m, PELVIS, 1.0, level=True)
+    pbl.target[:] = [0.1, 0.0, -3.0]
+    ptr = PitchTask(m, TORSO, 1.0, roll=True)
+    ptr.target = -0.1
+    return [ft, FrameTask(m, FEET[1], 1.0), pb, pbl, ptr, UprightTask(m, PELVIS, 1.0), UprightTask(m, TORSO, 1.0, axes=(1,)), pt, ch, cp, ps, po]
 
 
 def _random_q(rng):
