@@ -82,14 +82,33 @@ def margin(point, polygon) -> float:
     return inside if inside >= 0 else -outside
 
 
-def support_margin(com, mass, hand_pos, hand_forces, feet_xy, feet_yaw) -> float:
-    """Margin [m] of the quasi-static ZMP inside the hull of the given feet's soles (k feet: (k, 2), (k,))."""
+def support_polygon(feet_xy, feet_yaw) -> list:
+    """CCW hull (list of (x, y)) of the soles of the given feet: feet_xy (k, 2) [m], feet_yaw (k,) [rad]."""
     pts = []
     for (fx, fy), yaw in zip(feet_xy, feet_yaw):
         c, s = math.cos(yaw), math.sin(yaw)
         for cx, cy in _CORNERS:
             pts.append((fx + c * cx - s * cy, fy + s * cx + c * cy))
-    return margin(zmp(com, mass, hand_pos, hand_forces), _hull(pts))
+    return _hull(pts)
+
+
+def zmp_xy(com, mass: float, hand_pos, hand_forces) -> tuple[float, float]:
+    """`zmp` on plain floats (no numpy temporaries): com (3,), hand_pos (k, 3), hand_forces (k, 3)."""
+    mg = mass * G
+    den, mx, my = mg, 0.0, 0.0
+    for (px, py, pz), (fx, fy, fz) in zip(hand_pos.tolist(), hand_forces.tolist()):
+        den -= fz
+        mx += px * fz - pz * fx
+        my += py * fz - pz * fy
+    if den <= 1e-6:
+        return math.inf, math.inf
+    cx, cy, _ = com.tolist()
+    return (mg * cx - mx) / den, (mg * cy - my) / den
+
+
+def support_margin(com, mass, hand_pos, hand_forces, feet_xy, feet_yaw) -> float:
+    """Margin [m] of the quasi-static ZMP inside the hull of the given feet's soles (k feet: (k, 2), (k,))."""
+    return margin(zmp_xy(com, mass, hand_pos, hand_forces), support_polygon(feet_xy, feet_yaw))
 
 
 _CORNERS = [tuple(map(float, c)) for c in SOLE_CORNERS]

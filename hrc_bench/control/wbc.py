@@ -18,7 +18,7 @@ import pinocchio as pin
 
 from ..errors import ActionError, ControllerError, SolverFailure
 from . import command as C
-from .balance import BalanceMonitor, support_margin
+from .balance import BalanceMonitor, margin, support_polygon, zmp_xy
 from .g1_model import FEET, HANDS, PELVIS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
 from .limits import JointPositionLimit, JointVelocityLimit
 from .locomotion import GaitConfig, KinematicGait, LocomotionModel, rot2
@@ -116,6 +116,7 @@ class G1WholeBodyController:
         self.q_nominal = np.concatenate([[0, 0, 0.8, 0, 0, 0, 1], nominal_joints(m)])
         self.posture_task.target[:] = self.q_nominal[7:]
         self.qp_failures = 0
+        self._hull_cache = None
         self.q_ref = self.q_nominal.copy()
         self.v_ref = np.zeros(m.nv)
         self._fids = {n: m.getFrameId(n) for n in (*FEET, *HANDS, PELVIS, TORSO)}
@@ -286,4 +287,9 @@ class G1WholeBodyController:
         feet = [i for i in range(2) if self.cfg.support == "feet_hull" or s.feet[i, 2] < SOLE_HEIGHT + 0.01]
         if not feet:
             return -np.inf
-        return support_margin(s.com, self.mass, s.wrists, hand_forces, s.feet[feet, :2], s.feet_yaw[feet])
+        # the hull is recomputed only when a supporting foot has moved by more than 1 mm / 1 mrad
+        key = np.concatenate([s.feet[feet, :2].ravel(), s.feet_yaw[feet]])
+        cache = self._hull_cache
+        if cache is None or len(cache[0]) != len(key) or np.abs(cache[0] - key).max() > 1e-3:
+            cache = self._hull_cache = (key, support_polygon(s.feet[feet, :2], s.feet_yaw[feet]))
+        return margin(zmp_xy(s.com, self.mass, s.wrists, hand_forces), cache[1])

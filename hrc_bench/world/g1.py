@@ -66,9 +66,9 @@ class G1Robot:
         self._com_local = (np.array(dyn[3]), np.array(dyn[4]))  # pelvis COM frame in the URDF pelvis frame
         self._com_inv = p.invertTransform(*self._com_local)
         m = self.ctrl.model
-        self._forces = self.cfg.motor_force_scale * m.effortLimit[6:]
-        self._kp = np.full(len(names), self.cfg.motor_position_gain)
-        self._kd = np.full(len(names), self.cfg.motor_velocity_gain)
+        self._forces = (self.cfg.motor_force_scale * m.effortLimit[6:]).tolist()
+        self._kp = [self.cfg.motor_position_gain] * len(names)
+        self._kd = [self.cfg.motor_velocity_gain] * len(names)
         self._cid = p.createConstraint(self.body_id, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0], **kw)
         self._hand_forces = np.zeros((2, 3))
         self._t_acc = 0.0
@@ -155,6 +155,7 @@ class G1Robot:
         pos, orn = self._com_pose(q)
         p.changeConstraint(self._cid, jointChildPivot=pos, jointChildFrameOrientation=orn,
                            maxForce=self.cfg.base_max_force, **kw)
+        # plain lists: PyBullet converts them several times faster than numpy arrays
         p.setJointMotorControlArray(self.body_id, self.joint_ids, p.POSITION_CONTROL,
-                                    targetPositions=q[7:], targetVelocities=v[6:], forces=self._forces,
-                                    positionGains=self._kp, velocityGains=self._kd, **kw)
+                                    targetPositions=q[7:].tolist(), targetVelocities=v[6:].tolist(),
+                                    forces=self._forces, positionGains=self._kp, velocityGains=self._kd, **kw)

@@ -47,3 +47,7 @@ def test_support_margin_of_two_feet_matches_the_generic_hull():
     m = support_margin(com, 33.0, hands, np.zeros((2, 3)), feet, yaw)
     assert np.isclose(m, margin(com[:2], poly))
     assert 0.0 < m < 0.1
+    from hrc_bench.control.balance import zmp_xy
+    hands = np.array([[0.4, 0.2, 0.8], [0.4, -0.2, 0.8]])
+    f = np.array([[10.0, -3.0, -40.0], [5.0, 2.0, -20.0]])
+    np.testing.assert_allclose(zmp_xy(com, 33.0, hands, f), zmp(com, 33.0, hands, f))
