@@ -161,9 +161,17 @@ class QPSolver:
         ar, ac = np.nonzero(self._amask.T)  # column-major order of A's non-zeros
         self._aidx = (ac, ar)
         A = sp.csc_matrix((A_dense[self._aidx], (ac, ar)), shape=A_dense.shape)
+        # rows with a single non-zero are bounds on one variable: the solution is projected onto them
+        # after each solve, because ADMM meets constraints only to its tolerance (eps_abs + eps_rel·|u|)
+        nnz_row = self._amask.sum(axis=1)
+        self._box_rows = np.flatnonzero(nnz_row == 1)
+        self._box_vars = np.argmax(self._amask[self._box_rows], axis=1) if len(self._box_rows) else np.zeros(0, np.intp)
+        self._box_coef = A_dense[self._box_rows, self._box_vars] if len(self._box_rows) else np.zeros(0)
+        self._l = self._u = None
         self._Gmask = G != 0.0
         self._G_version = problem.G_version
         l, u = self._bounds(h)
+        self._l, self._u = l, u
         s = self.settings
         self._solver = osqp.OSQP()
         self._solver.setup(P, problem.c, A, l, u, verbose=False,
@@ -194,6 +202,7 @@ class QPSolver:
             l, u = self._bounds(problem.h)
             if np.any(l > u):  # OSQP would reject the update silently and solve the old problem
                 raise SolverFailure("primal infeasible (a lower bound above its upper bound)")
+            self._l, self._u = l, u
             kw = dict(Px=np.take(problem.H, self._plin), q=problem.c, l=np.maximum(l, -_INF), u=np.minimum(u, _INF))
             if problem.G_version != self._G_version:
                 if problem.G[~self._Gmask].any():
@@ -220,4 +229,8 @@ class QPSolver:
         self.last_status = info.status
         if info.status_val not in self._accept or not math.isfinite(x.sum()):
             raise SolverFailure(info.status)
-        return np.array(x)
+        x = np.array(x)
+        if len(self._box_rows):
+            r, j, a = self._box_rows, self._box_vars, self._box_coef
+            x[j] = np.minimum(np.maximum(x[j], self._l[r] / a), self._u[r] / a)
+        return x

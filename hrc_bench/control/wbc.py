@@ -158,9 +158,11 @@ class G1WholeBodyController:
         self.qp_failures = 0
         # IK: hold feet, base and posture, bring the hands to their targets (converges in ~60 ticks)
         self.com_task.weight[:] = 0.0  # let the CoM height settle where the arms put it
-        for _ in range(200):
+        for _ in range(400):
             self.shaper.target[C.HCOM] = self.shaper.value[C.HCOM] = self.measure(self.q_ref).com[2]
             self._solve_tick(self.dt, advance=False)
+            if np.abs(self.v_ref).max() * self.dt < 1e-6:  # converged (typically 60–120 iterations)
+                break
         self.com_task.weight[:] = self.cfg.w_com
         s = self.measure(self.q_ref)
         err = np.abs(s.wrists - self.wrist_world(np.zeros(6))).max()

@@ -19,5 +19,5 @@ def test_random_commands_respect_joint_position_and_velocity_limits():
         q = c.tick()
         assert np.isfinite(q).all()
         assert np.all(q[7:] >= qlo - 1e-9) and np.all(q[7:] <= qhi + 1e-9)
-        assert np.all(np.abs(c.v_ref[6:]) <= vmax * (1 + 1e-3) + 1e-4)  # OSQP's eps_abs
+        assert np.all(np.abs(c.v_ref[6:]) <= vmax + 1e-12)  # exact: the solution is projected on the bounds
     assert c.qp_failures == 0
