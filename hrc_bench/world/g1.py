@@ -13,10 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 import pybullet as p
 
-from ..control import command as C
 from ..control.g1_model import FEET, HANDS, MASSLESS_LINKS, joint_names, urdf_path
 from ..control.wbc import G1WholeBodyController, WBCConfig
 

@@ -119,16 +119,25 @@ def run_script(robot: G1Robot, client: int, script=SCRIPT, physics_rate: float =
         v_cmd = np.array(ph.v, float)
         axes = np.abs(v_cmd) > 1e-9
         v_rel = float(np.max(np.abs(v_meas[axes] - v_cmd[axes]) / np.abs(v_cmd[axes]))) if axes.any() else 0.0
+        desc = []
+        if axes.any():
+            desc.append("v=" + ",".join(f"{x:g}" for x in v_cmd))
+        if ph.dcom:
+            desc.append(f"ΔH={ph.dcom:+g} m")
+        if ph.pitch is not None:
+            desc.append(f"α={ph.pitch:g} rad")
+        if any(ph.dp):
+            desc.append("Δp=" + ",".join(f"{x:+g}" for x in ph.dp))
         results.append(PhaseResult(ph.name, v_cmd, v_meas, v_rel, com_e, pitch_e, wrist_e, lift, mmin,
-                                   robot.ctrl.qp_failures - fails0))
+                                   robot.ctrl.qp_failures - fails0, {"command": " ".join(desc) or "nominal"}))
     return results
 
 
 def format_results(results: list[PhaseResult]) -> str:
-    rows = ["| phase | v cmd | v measured | v err | CoM err [cm] | pitch err [°] | wrist err [cm] | foot lift [cm] | min margin [cm] | QP fails |",
+    rows = ["| phase | command | v measured (x, y, ω) | v err | CoM err [cm] | pitch err [°] | wrist err [cm] | foot lift [cm] | min margin [cm] | QP fails |",
             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
-        rows.append(f"| {r.name} | {np.round(r.v_cmd, 2).tolist()} | {np.round(r.v_meas, 3).tolist()} | "
+        rows.append(f"| {r.name} | {r.extra.get('command', '')} | {np.round(r.v_meas, 3).tolist()} | "
                     f"{100 * r.v_rel_err:.1f} % | {100 * r.com_err:.2f} | {np.degrees(r.pitch_err):.2f} | "
                     f"{100 * r.wrist_err:.2f} | {100 * r.foot_lift:.1f} | {100 * r.margin_min:.1f} | {r.qp_failures} |")
     return "\n".join(rows)
