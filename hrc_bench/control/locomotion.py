@@ -61,7 +61,7 @@ class LocomotionModel(Protocol):
 
     def step(self, v_cmd: np.ndarray, dt: float) -> LocomotionRef: ...
 
-    def shift(self, delta: np.ndarray) -> None: ...
+    def shift(self, delta: np.ndarray, dyaw: float = 0.0, pivot: np.ndarray | None = None) -> None: ...
 
 
 @dataclass
@@ -187,8 +187,21 @@ class KinematicGait:
                 self.next_swing = 1 - i
         return self.ref()
 
-    def shift(self, delta):
-        """Translate the whole reference (base and feet) by delta (2,) [m] world — the pull-back rule."""
+    def shift(self, delta, dyaw: float = 0.0, pivot=None):
+        """Move the whole reference (base and feet) rigidly — the pull-back rule: rotate by dyaw [rad] about
+        pivot (2,) world (default: the base), then translate by delta (2,) [m] world."""
+        delta = np.asarray(delta, float)
+        if dyaw:
+            c = self.base[:2].copy() if pivot is None else np.asarray(pivot, float)
+            R = rot2(dyaw)
+            self.base[:2] = c + R @ (self.base[:2] - c)
+            self.base[2] = wrap(self.base[2] + dyaw)
+            for f in self.feet:
+                f.pos[:2] = c + R @ (f.pos[:2] - c)
+                f.yaw = float(wrap(f.yaw + dyaw))
+                f.vel[:2] = R @ f.vel[:2]
+            self._lift[:2] = c + R @ (self._lift[:2] - c)
+            self._lift_yaw = float(wrap(self._lift_yaw + dyaw))
         self.base[:2] += delta
         for f in self.feet:
             f.pos[:2] += delta

@@ -9,6 +9,7 @@ a constant structure, a later non-zero outside it raises `SolverFailure`).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -117,7 +118,7 @@ class QPSolver:
     _accept = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
 
     def __init__(self, settings: OSQPSettings | None = None):
-        self.settings = settings or OSQPSettings()
+        self.settings = dataclasses.replace(settings) if settings else OSQPSettings()  # own copy: cfg stays as given
         self._solver = None
         self.last_status = ""
         self.last_iter = 0

@@ -60,6 +60,7 @@ class WBCConfig:
     # --- simulator side (G1Robot) ---
     base_max_force: float = 600.0  #: bounded force of the base constraint [N] (≈ 1.8 × body weight)
     base_max_drift: float = 0.10  #: measured–reference base distance beyond which the reference is pulled back [m]
+    base_max_yaw_drift: float = 0.2  #: measured–reference yaw gap beyond which the reference is turned back [rad]
     motor_position_gain: float = 0.3  #: PyBullet POSITION_CONTROL positionGain (implicit PD, dimensionless)
     motor_velocity_gain: float = 1.0  #: PyBullet POSITION_CONTROL velocityGain
     motor_force_scale: float = 1.0  #: share of the URDF effort limits (5–139 N·m) the motors may use
@@ -261,14 +262,27 @@ class G1WholeBodyController:
         A failed QP (counted in `qp_failures`) holds the last q_ref with zero velocity."""
         return self._solve_tick(self.dt if dt is None else dt)
 
-    def pull_back(self, base_xy: np.ndarray) -> None:
-        """If the measured pelvis (2,) is more than base_max_drift from the reference, translate the whole
-        reference (base, feet, q_ref) toward it so that the gap is exactly base_max_drift."""
-        d = np.asarray(base_xy) - self.q_ref[:2]
+    def pull_back(self, base_xy: np.ndarray, yaw: float | None = None) -> None:
+        """Keep the reference within reach of the measured pelvis (position base_xy (2,) [m], yaw [rad]).
+
+        Beyond base_max_yaw_drift the whole reference (q_ref, locomotion base, feet) is rotated about the
+        reference pelvis so that the yaw gap is exactly that bound; beyond base_max_drift it is translated
+        toward the measured pelvis so that the distance is exactly base_max_drift. Nothing winds up.
+        """
+        q = self.q_ref
+        if yaw is not None:
+            R = pin.Quaternion(q[3:7]).matrix()
+            dy = float((yaw - math.atan2(R[1, 0], R[0, 0]) + math.pi) % (2 * math.pi) - math.pi)
+            lim = self.cfg.base_max_yaw_drift
+            if abs(dy) > lim:
+                th = dy - math.copysign(lim, dy)
+                q[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0.0, 0.0, th) @ R).coeffs()
+                self.loco.shift(np.zeros(2), th, pivot=q[:2].copy())
+        d = np.asarray(base_xy) - q[:2]
         n = float(np.hypot(*d))
         if n > self.cfg.base_max_drift:
             delta = d * (1.0 - self.cfg.base_max_drift / n)
-            self.q_ref[:2] += delta
+            q[:2] += delta
             self.loco.shift(delta)
 
     # ------------------------------------------------------------------ measurement

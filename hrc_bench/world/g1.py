@@ -113,8 +113,8 @@ class G1Robot:
         n = int((self._t_acc + 1e-9) // T)  # > 1 only when the WBC runs faster than the physics
         self._t_acc -= n * T
         q_meas = self.measured_q()
-        self.ctrl.pull_back(q_meas[:2])
         s = self.ctrl.measure(q_meas)
+        self.ctrl.pull_back(q_meas[:2], float(s.base[2]))
         self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), n * T)
         for _ in range(n):
             q = self.ctrl.tick()

@@ -79,3 +79,22 @@ def test_bad_commands_are_rejected_with_a_typed_error():
         c.set_command(np.full(11, np.nan))
     with pytest.raises(ActionError):
         c.set_command(np.zeros(5))
+
+
+def test_pull_back_turns_and_moves_the_whole_reference_rigidly():
+    import pinocchio as pin
+    c = G1WholeBodyController()
+    c.reset((0.0, 0.0, 0.0))
+    feet0 = [f.pos.copy() for f in c.loco.feet]
+    c.pull_back(np.array([0.0, 0.0]), 0.5)  # measured yaw 0.5 rad off: turn back to the 0.2 bound
+    R = pin.Quaternion(c.q_ref[3:7]).matrix()
+    assert np.isclose(np.arctan2(R[1, 0], R[0, 0]), 0.3)
+    assert np.isclose(c.loco.base[2], 0.3)
+    for f, p0 in zip(c.loco.feet, feet0):
+        assert np.isclose(f.yaw, 0.3)
+        assert np.isclose(np.linalg.norm(f.pos[:2] - c.q_ref[:2]), np.linalg.norm(p0[:2]))
+    c.pull_back(np.array([0.5, 0.0]), 0.3)  # 0.5 m away: translated to 0.1 m
+    assert np.isclose(np.hypot(*(c.q_ref[:2] - [0.5, 0.0])), c.cfg.base_max_drift)
+    assert np.isclose(c.loco.base[0], 0.4)
+    q = c.tick()
+    assert np.isfinite(q).all() and c.qp_failures == 0

@@ -141,3 +141,36 @@ def test_wbc_rates_that_do_not_divide_or_exceed_the_physics_rate(rate):
         assert r.v_rel_err < 0.10 and r.qp_failures == 0, r
     finally:
         p.disconnect(cid)
+
+
+def test_qp_failures_surface_in_the_state_and_the_robot_holds_still(world):
+    cid, robot = world
+    robot.reset((0.0, 0.0, 0.0), robot.ctrl.default_wrists)
+    u = C.zeros()
+    u[C.HCOM], u[C.PITCH] = robot.nominal_posture()
+    u[C.VX] = 0.5
+    robot.set_command(u)
+    robot.ctrl.solver.settings.max_iter = 1
+    robot.ctrl.solver.setup(robot.ctrl.problem)
+    try:
+        for _ in range(48):
+            robot.pre_step(PHYSICS_DT)
+            p.stepSimulation(physicsClientId=cid)
+        s = robot.state()
+        assert s.qp_failures > 0
+        assert np.isfinite(s.base_xy).all() and np.isfinite(s.wrists).all()
+        assert abs(s.base_xy[0]) < 0.02  # the fallback zeroes the base velocity: the robot does not walk off
+    finally:
+        assert robot.cfg.osqp.max_iter > 1  # the solver's settings are its own copy
+        robot.ctrl.solver.settings.max_iter = robot.cfg.osqp.max_iter
+        robot.ctrl.solver.setup(robot.ctrl.problem)
+        robot.reset((0.0, 0.0, 0.0), robot.ctrl.default_wrists)
+    assert robot.state().qp_failures == 0
+
+
+def test_the_resolved_config_is_json_serialisable(world):
+    import dataclasses
+    import json
+    _, robot = world
+    rec = json.loads(json.dumps(dataclasses.asdict(robot.cfg)))
+    assert rec["wbc_rate"] == 120.0 and rec["gait"]["swing_time"] == 0.4 and rec["osqp"]["warm_starting"]
