@@ -9,6 +9,7 @@ a constant structure, a later non-zero outside it raises `SolverFailure`).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -17,6 +18,8 @@ import osqp
 import scipy.sparse as sp
 
 from ..errors import SolverFailure
+
+_INF = 1e30  # OSQP_INFTY: OSQP treats bounds beyond it as infinite
 
 
 @dataclass
@@ -39,29 +42,34 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
     `out`: the problem returned by the previous call with the same tasks and limits, refilled in place.
     """
     nv = kin.model.nv
-    if out is None or getattr(out, "_rows", None) != sum(t.dim for t in tasks if not t.diagonal):
+    stacked = [t for t in tasks if not t.diagonal]
+    m = sum(t.dim for t in stacked)
+    if out is None or getattr(out, "_rows", None) != m:
         Gs, hs = zip(*(lim.constraint(kin.q, dt) for lim in limits)) if limits else ((np.zeros((0, nv)),), (np.zeros(0),))
         out = QPProblem(np.zeros((nv, nv)), np.zeros(nv), np.vstack(Gs), np.concatenate(hs))
-        m = sum(t.dim for t in tasks if not t.diagonal)
         out._rows = m
         out._J = np.zeros((m, nv))
-        out._r = np.zeros(m)
-        out._w = np.zeros(m)
-    J, r, w = out._J, out._r, out._w
-    row = 0
+        out._e = np.zeros(m)
+        starts = np.cumsum([0] + [t.dim for t in stacked])
+        out._views = [(out._e[a:a + t.dim], out._J[a:a + t.dim]) for a, t in zip(starts, stacked)]
+    J, E = out._J, out._e
     diag = np.full(nv, damping)
     c_diag = np.zeros(nv)
     for t in tasks:
-        e, Jt = t.compute(kin)
         if t.diagonal:
+            e, _ = t.compute(kin)
             diag[6:] += t.weight
             c_diag[6:] += t.weight * t.residual(e, dt)
-            continue
-        k = t.dim
-        J[row:row + k] = Jt
-        r[row:row + k] = t.residual(e, dt)
-        w[row:row + k] = t.weight
-        row += k
+    for t, (Ev, Jv) in zip(stacked, out._views):
+        t.compute_into(kin, Ev, Jv)
+    # r = k e / dt − v_ff row by row, W the row weights
+    gains = tuple(t.gain for t in stacked)
+    if gains != getattr(out, "_gains", None):
+        out._gains = gains
+        out._gain = np.repeat(gains, [t.dim for t in stacked])
+    gain = out._gain
+    w = np.concatenate([t.weight for t in stacked])
+    r = gain * E / dt - np.concatenate([t.feedforward for t in stacked])
     WJ = J * w[:, None]
     np.matmul(J.T, WJ, out=out.H)
     out.H.flat[:: nv + 1] += diag
@@ -110,7 +118,7 @@ class QPSolver:
     _accept = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
 
     def __init__(self, settings: OSQPSettings | None = None):
-        self.settings = settings or OSQPSettings()
+        self.settings = dataclasses.replace(settings) if settings else OSQPSettings()  # own copy: cfg stays as given
         self._solver = None
         self.last_status = ""
         self.last_iter = 0
@@ -154,15 +162,24 @@ class QPSolver:
         ar, ac = np.nonzero(self._amask.T)  # column-major order of A's non-zeros
         self._aidx = (ac, ar)
         A = sp.csc_matrix((A_dense[self._aidx], (ac, ar)), shape=A_dense.shape)
+        # rows with a single non-zero are bounds on one variable: the solution is projected onto them
+        # after each solve, because ADMM meets constraints only to its tolerance (eps_abs + eps_rel·|u|)
+        nnz_row = self._amask.sum(axis=1)
+        self._box_rows = np.flatnonzero(nnz_row == 1)
+        self._box_vars = np.argmax(self._amask[self._box_rows], axis=1) if len(self._box_rows) else np.zeros(0, np.intp)
+        self._box_coef = A_dense[self._box_rows, self._box_vars] if len(self._box_rows) else np.zeros(0)
+        self._l = self._u = None
         self._Gmask = G != 0.0
         self._G_version = problem.G_version
         l, u = self._bounds(h)
+        self._l, self._u = l, u
         s = self.settings
         self._solver = osqp.OSQP()
         self._solver.setup(P, problem.c, A, l, u, verbose=False,
                            eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=s.max_iter, rho=s.rho,
                            adaptive_rho=s.adaptive_rho, check_termination=s.check_termination,
                            polishing=s.polishing, warm_starting=s.warm_starting, scaling=s.scaling)
+        self._ext = getattr(self._solver, "_solver", None)
 
     def _bounds(self, h):
         self._hext[:-1] = h
@@ -173,13 +190,21 @@ class QPSolver:
         return -hx[self._minus].min(axis=1), hx[self._plus].min(axis=1)
 
     def solve(self, problem: QPProblem) -> np.ndarray:
-        """(n,) the minimiser v. Sets up on first call."""
+        """(n,) the minimiser v. Sets up on first call.
+
+        The per-tick path talks to OSQP's compiled solver object (`OSQP._solver`: update_data_vec,
+        update_data_mat, solve, info, solution) because the Python wrapper's update()/solve() spend more
+        time building namespaces and looking up constants than OSQP spends solving (≈ 60 µs of 90 here).
+        """
         if self._solver is None:
             self.setup(problem)
-            kw = {}
+            kw = None
         else:
             l, u = self._bounds(problem.h)
-            kw = dict(Px=np.take(problem.H, self._plin), q=problem.c, l=l, u=u)
+            if np.any(l > u):  # OSQP would reject the update silently and solve the old problem
+                raise SolverFailure("primal infeasible (a lower bound above its upper bound)")
+            self._l, self._u = l, u
+            kw = dict(Px=np.take(problem.H, self._plin), q=problem.c, l=np.maximum(l, -_INF), u=np.minimum(u, _INF))
             if problem.G_version != self._G_version:
                 if problem.G[~self._Gmask].any():
                     raise SolverFailure("constraint matrix left its setup sparsity pattern")
@@ -189,13 +214,24 @@ class QPSolver:
         # a NaN or inf anywhere in H or c makes the sum non-finite; h may hold +inf but never NaN
         if not math.isfinite(problem.H.sum() + problem.c.sum()) or math.isnan(problem.h.sum()):
             raise SolverFailure("non-finite problem data")
-        if kw:
-            if np.any(kw["l"] > kw["u"]):
-                raise SolverFailure("primal infeasible (a lower bound above its upper bound)")
-            self._solver.update(**kw)
-        res = self._solver.solve(raise_error=False)
-        self.last_status = res.info.status
-        self.last_iter = res.info.iter
-        if res.info.status_val not in self._accept or not math.isfinite(res.x.sum()):
-            raise SolverFailure(res.info.status)
-        return res.x
+        ext = self._ext
+        if ext is None:  # a future OSQP without the attribute: the public (slower) path
+            if kw:
+                self._solver.update(**kw)
+            res = self._solver.solve(raise_error=False)
+            info, x = res.info, res.x
+        else:
+            if kw:
+                ext.update_data_vec(q=kw["q"], l=kw["l"], u=kw["u"])
+                ext.update_data_mat(P_x=kw["Px"], P_i=None, A_x=kw.get("Ax"), A_i=None)
+            ext.solve()
+            info, x = ext.info, ext.solution.x
+        self.last_iter = info.iter
+        self.last_status = info.status
+        if info.status_val not in self._accept or not math.isfinite(x.sum()):
+            raise SolverFailure(info.status)
+        x = np.array(x)
+        if len(self._box_rows):
+            r, j, a = self._box_rows, self._box_vars, self._box_coef
+            x[j] = np.minimum(np.maximum(x[j], self._l[r] / a), self._u[r] / a)
+        return x

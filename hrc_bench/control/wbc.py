@@ -10,23 +10,25 @@ constraint, the 29 joints through position motors. All numbers are documented in
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ControllerError, SolverFailure
+from ..errors import ActionError, ControllerError, SolverFailure
 from . import command as C
-from .balance import BalanceMonitor, convex_hull, margin, sole_polygon, zmp
+from .balance import BalanceMonitor, margin, support_polygon, zmp, zmp_xy
 from .g1_model import FEET, HANDS, PELVIS, SOLE_CORNERS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
-
-SOLE_CENTRE_X = float(SOLE_CORNERS[:, 0].mean())  # sole centre ahead of the ankle [m]
 from .limits import JointPositionLimit, JointVelocityLimit
-from .locomotion import GaitConfig, KinematicGait, rot2
+from .locomotion import GaitConfig, KinematicGait, LocomotionModel, rot2
 from .qp import OSQPSettings, QPSolver, build_qp
 from .shaper import DEFAULT_ACCEL, DEFAULT_RATE, CommandShaper
-from .tasks import (ComHeightTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask, PositionTask,
-                    PostureTask, UprightTask)
+from .tasks import (ComHeightTask, ComPlanarTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask, PositionTask,
+                    PostureTask)
+
+
+SOLE_CENTRE_X = float(SOLE_CORNERS[:, 0].mean())  # sole centre ahead of the ankle [m]
 
 
 @dataclass
@@ -38,9 +40,11 @@ class WBCConfig:
     w_foot: tuple = (1000.0, 1000.0, 1000.0, 300.0, 300.0, 300.0)  #: stance/swing foot pose (pos, rot)
     w_base: tuple = (100.0, 100.0, 100.0)  #: pelvis x, y, yaw
     w_upright: float = 10.0  #: pelvis roll/pitch level
-    w_pitch: float = 50.0  #: torso pitch
-    w_com: float = 200.0  #: CoM height
-    w_wrist: float = 50.0  #: each wrist position
+    w_pitch: float = 300.0  #: torso pitch
+    w_torso_roll: float = 300.0  #: torso roll kept level (else the QP lowers the CoM by rolling the waist)
+    w_com: float = 1000.0  #: CoM height (above the wrists: an unreachable hand target must not crouch the robot)
+    w_com_xy: float = 100.0  #: CoM ground projection, only while the locomotion model gives one (level 2)
+    w_wrist: float = 30.0  #: each wrist position
     w_posture: float = 0.05  #: joint posture regularisation
     damping: float = 1e-4  #: Tikhonov ½λ‖v‖²
     gain: float = 0.2  #: task gain k for every task but posture (time constant dt/k ≈ 42 ms at 120 Hz)
@@ -52,13 +56,14 @@ class WBCConfig:
     # --- command shaper and ranges (after saturation) ---
     shaper_rate: tuple = tuple(DEFAULT_RATE)  #: |du/dt| per channel
     shaper_accel: tuple = tuple(DEFAULT_ACCEL)  #: |d²u/dt²| per channel
-    com_range: tuple = (-0.15, 0.02)  #: H_com bounds relative to the reset stance [m]
+    com_range: tuple = (-0.12, 0.01)  #: H_com bounds relative to the reset stance [m] (reachable within 5 mm)
     pitch_range: tuple = (-0.1, 0.4)  #: torso pitch bounds [rad]
     wrist_range: float = 0.25  #: |Δp| per axis [m]
     gait: GaitConfig = field(default_factory=GaitConfig)  #: level-1 locomotion
     # --- simulator side (G1Robot) ---
     base_max_force: float = 600.0  #: bounded force of the base constraint [N] (≈ 1.8 × body weight)
     base_max_drift: float = 0.10  #: measured–reference base distance beyond which the reference is pulled back [m]
+    base_max_yaw_drift: float = 0.2  #: measured–reference yaw gap beyond which the reference is turned back [rad]
     motor_position_gain: float = 0.3  #: PyBullet POSITION_CONTROL positionGain (implicit PD, dimensionless)
     motor_velocity_gain: float = 1.0  #: PyBullet POSITION_CONTROL velocityGain
     motor_force_scale: float = 1.0  #: share of the URDF effort limits (5–139 N·m) the motors may use
@@ -89,9 +94,13 @@ class MeasuredState:
 
 
 class G1WholeBodyController:
-    """Command → q_ref for the G1. Call `reset`, then `set_command` (2 Hz) and `tick` (WBC rate)."""
+    """Command → q_ref for the G1. Call `reset`, then `set_command` (2 Hz) and `tick` (WBC rate).
 
-    def __init__(self, cfg: WBCConfig | None = None):
+    locomotion: the `LocomotionModel` (default: level-1 `KinematicGait(cfg.gait)`); a level-2 LIPM/ZMP
+    generator plugs in here and sets `LocomotionRef.com_xy`, which switches the CoM-xy task on.
+    """
+
+    def __init__(self, cfg: WBCConfig | None = None, locomotion: LocomotionModel | None = None):
         self.cfg = cfg = cfg or WBCConfig()
         self.model, data = build_model()
         self.mass = float(pin.computeTotalMass(self.model))
@@ -99,29 +108,32 @@ class G1WholeBodyController:
         self.kin_meas = Kinematics(self.model)
         m = self.model
         self.foot_tasks = [FrameTask(m, f, cfg.w_foot, cfg.gain) for f in FEET]
-        self.base_task = PlanarBaseTask(m, PELVIS, cfg.w_base, cfg.gain)
-        self.upright_task = UprightTask(m, PELVIS, cfg.w_upright, cfg.gain)
-        self.pitch_task = PitchTask(m, TORSO, cfg.w_pitch, cfg.gain)
+        # pelvis: x, y, yaw + level (roll/pitch) rows; torso: pitch + roll-level row
+        self.base_task = PlanarBaseTask(m, PELVIS, (*cfg.w_base, cfg.w_upright, cfg.w_upright), cfg.gain, level=True)
+        self.pitch_task = PitchTask(m, TORSO, (cfg.w_pitch, cfg.w_torso_roll), cfg.gain, roll=True)
         self.com_task = ComHeightTask(cfg.w_com, cfg.gain)
+        self.com_xy_task = ComPlanarTask(0.0, cfg.gain)
         self.wrist_tasks = [PositionTask(m, h, cfg.w_wrist, cfg.gain) for h in HANDS]
         self.posture_task = PostureTask(m, cfg.w_posture, cfg.gain_posture)
-        self.tasks = [*self.foot_tasks, self.base_task, self.upright_task, self.pitch_task, self.com_task,
+        self.tasks = [*self.foot_tasks, self.base_task, self.pitch_task, self.com_task, self.com_xy_task,
                       *self.wrist_tasks, self.posture_task]
         self.limits = [JointPositionLimit(m, cfg.joint_position_gain, cfg.joint_position_margin),
                        JointVelocityLimit(m, cfg.joint_velocity_scale)]
         self.solver = QPSolver(cfg.osqp)
         self.problem = None
         self.shaper = CommandShaper(cfg.shaper_rate, cfg.shaper_accel)
-        self.loco = KinematicGait(cfg.gait)
+        self.loco = locomotion if locomotion is not None else KinematicGait(cfg.gait)
         self.monitor = BalanceMonitor(cfg.balance_grace)
         self.dt = 1.0 / cfg.wbc_rate
         self.q_nominal = np.concatenate([[0, 0, 0.8, 0, 0, 0, 1], nominal_joints(m)])
         self.posture_task.target[:] = self.q_nominal[7:]
         self.qp_failures = 0
+        self._hull_cache = None
         self.q_ref = self.q_nominal.copy()
         self.v_ref = np.zeros(m.nv)
         self.balance_offset = np.zeros(2)  # pelvis x-y offset from the locomotion reference [m] (regulate_balance)
         self._fids = {n: m.getFrameId(n) for n in (*FEET, *HANDS, PELVIS, TORSO)}
+        self._measure_fids = [self._fids[n] for n in (*FEET, *HANDS, PELVIS, TORSO)]
         self._stand_on_floor(self.q_nominal)
         self.default_wrists = self._heading_wrists(self.q_nominal)
 
@@ -160,9 +172,11 @@ class G1WholeBodyController:
         self.qp_failures = 0
         # IK: hold feet, base and posture, bring the hands to their targets (converges in ~60 ticks)
         self.com_task.weight[:] = 0.0  # let the CoM height settle where the arms put it
-        for _ in range(200):
+        for _ in range(400):
             self.shaper.target[C.HCOM] = self.shaper.value[C.HCOM] = self.measure(self.q_ref).com[2]
             self._solve_tick(self.dt, advance=False)
+            if np.abs(self.v_ref).max() * self.dt < 1e-6:  # converged (typically 60–120 iterations)
+                break
         self.com_task.weight[:] = self.cfg.w_com
         s = self.measure(self.q_ref)
         err = np.abs(s.wrists - self.wrist_world(np.zeros(6))).max()
@@ -212,7 +226,6 @@ class G1WholeBodyController:
         """u (11,) physical command (control/command.py); saturated to `command_limits()`."""
         u = np.asarray(u, float)
         if u.shape != (C.DIM,) or not np.isfinite(u).all():
-            from ..errors import ActionError
             raise ActionError(f"command must be a finite ({C.DIM},) array, got shape {u.shape}")
         self.shaper.set_target(u)
 
@@ -227,24 +240,33 @@ class G1WholeBodyController:
 
     def _set_targets(self, u, du, ref):
         for t, f in zip(self.foot_tasks, ref.feet):
-            t.target = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, f.yaw), f.pos)
+            cy, sy = math.cos(f.yaw), math.sin(f.yaw)
+            t.set_target(np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]]), f.pos)
             t.feedforward[:3] = f.vel
+        if ref.com_xy is not None:
+            self.com_xy_task.target[:] = ref.com_xy
+            self.com_xy_task.weight[:] = self.cfg.w_com_xy
+        else:
+            self.com_xy_task.weight[:] = 0.0
         self.base_task.target[:] = ref.base
         self.base_task.target[:2] += self.balance_offset
-        self.base_task.feedforward[:] = ref.base_vel
+        self.base_task.feedforward[:3] = ref.base_vel
         self.com_task.target = u[C.HCOM]
         self.com_task.feedforward[0] = du[C.HCOM]
         self.pitch_task.target = u[C.PITCH]
         self.pitch_task.feedforward[0] = du[C.PITCH]
-        targets = self.wrist_world(u[5:11], ref.base)
         Rb = rot2(ref.base[2])
-        for k, t in enumerate(self.wrist_tasks):
-            t.target[:] = targets[k]
-            r = targets[k, :2] - ref.base[:2]
-            ff = np.empty(3)
-            ff[:2] = ref.base_vel[:2] + ref.base_vel[2] * np.array([-r[1], r[0]]) + Rb @ du[5 + 3 * k:7 + 3 * k]
-            ff[2] = du[7 + 3 * k]
-            t.feedforward[:] = ff
+        local = self.wrist_base + u[5:11].reshape(2, 3)
+        targets = local.copy()
+        r = local[:, :2] @ Rb.T  # hand relative to the base, world axes
+        targets[:, :2] = ref.base[:2] + r
+        # d/dt of base + R(yaw) local: base velocity + ω × r + R(yaw) d(local)/dt
+        dloc = du[5:11].reshape(2, 3)
+        ff = dloc.copy()
+        ff[:, :2] = ref.base_vel[:2] + ref.base_vel[2] * r[:, ::-1] * (-1.0, 1.0) + dloc[:, :2] @ Rb.T
+        left, right = self.wrist_tasks
+        left.target[:], right.target[:] = targets
+        left.feedforward[:], right.feedforward[:] = ff
 
     def _solve_tick(self, dt, advance=True):
         if advance:
@@ -273,35 +295,50 @@ class G1WholeBodyController:
         A failed QP (counted in `qp_failures`) holds the last q_ref with zero velocity."""
         return self._solve_tick(self.dt if dt is None else dt)
 
-    def pull_back(self, base_xy: np.ndarray) -> None:
-        """If the measured pelvis (2,) is more than base_max_drift from the reference, translate the whole
-        reference (base, feet, q_ref) toward it so that the gap is exactly base_max_drift."""
-        d = np.asarray(base_xy) - self.q_ref[:2]
+    def pull_back(self, base_xy: np.ndarray, yaw: float | None = None) -> None:
+        """Keep the reference within reach of the measured pelvis (position base_xy (2,) [m], yaw [rad]).
+
+        Beyond base_max_yaw_drift the whole reference (q_ref, locomotion base, feet) is rotated about the
+        reference pelvis so that the yaw gap is exactly that bound; beyond base_max_drift it is translated
+        toward the measured pelvis so that the distance is exactly base_max_drift. Nothing winds up.
+        """
+        q = self.q_ref
+        if yaw is not None:
+            R = pin.Quaternion(q[3:7]).matrix()
+            dy = float((yaw - math.atan2(R[1, 0], R[0, 0]) + math.pi) % (2 * math.pi) - math.pi)
+            lim = self.cfg.base_max_yaw_drift
+            if abs(dy) > lim:
+                th = dy - math.copysign(lim, dy)
+                q[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0.0, 0.0, th) @ R).coeffs()
+                self.loco.shift(np.zeros(2), th, pivot=q[:2].copy())
+        d = np.asarray(base_xy) - q[:2]
         n = float(np.hypot(*d))
         if n > self.cfg.base_max_drift:
             delta = d * (1.0 - self.cfg.base_max_drift / n)
-            self.q_ref[:2] += delta
+            q[:2] += delta
             self.loco.shift(delta)
 
     # ------------------------------------------------------------------ measurement
     def measure(self, q: np.ndarray) -> MeasuredState:
-        """Kinematic quantities of configuration q (nq,) (forward kinematics only, ~10 µs)."""
+        """Kinematic quantities of configuration q (nq,) (forward kinematics only)."""
         m, d = self.model, self.kin_meas.data
         pin.forwardKinematics(m, d, q)
-        pin.updateFramePlacements(m, d)
-        com = pin.centerOfMass(m, d, q, False).copy()
-        fid = self._fids
-        Rp = d.oMf[fid[PELVIS]].rotation
-        feet = np.array([d.oMf[fid[f]].translation for f in FEET])
-        fyaw = np.array([np.arctan2(d.oMf[fid[f]].rotation[1, 0], d.oMf[fid[f]].rotation[0, 0]) for f in FEET])
-        return MeasuredState(com, PitchTask.pitch_of(d.oMf[fid[TORSO]].rotation),
-                             np.array([d.oMf[fid[h]].translation for h in HANDS]), feet, fyaw,
-                             np.array([q[0], q[1], np.arctan2(Rp[1, 0], Rp[0, 0])]))
+        com = pin.centerOfMass(m, d, pin.KinematicLevel.POSITION, False).copy()
+        oMf = [pin.updateFramePlacement(m, d, i) for i in self._measure_fids]
+        Rl, Rr, Rp, Rt = (M.rotation for M in (oMf[0], oMf[1], oMf[4], oMf[5]))
+        feet = np.array([oMf[0].translation, oMf[1].translation])
+        fyaw = np.array([math.atan2(Rl[1, 0], Rl[0, 0]), math.atan2(Rr[1, 0], Rr[0, 0])])
+        return MeasuredState(com, PitchTask.pitch_of(Rt), np.array([oMf[2].translation, oMf[3].translation]),
+                             feet, fyaw, np.array([q[0], q[1], math.atan2(Rp[1, 0], Rp[0, 0])]))
 
     def balance_margin(self, s: MeasuredState, hand_forces: np.ndarray) -> float:
         """Signed distance [m] of the quasi-static ZMP (hand forces (2, 3) [N] world) to the support polygon."""
         feet = [i for i in range(2) if self.cfg.support == "feet_hull" or s.feet[i, 2] < SOLE_HEIGHT + 0.01]
         if not feet:
             return -np.inf
-        poly = convex_hull(np.vstack([sole_polygon(s.feet[i, :2], s.feet_yaw[i]) for i in feet]))
-        return margin(zmp(s.com, self.mass, s.wrists, hand_forces), poly)
+        # the hull is recomputed only when a supporting foot has moved by more than 1 mm / 1 mrad
+        key = np.concatenate([s.feet[feet, :2].ravel(), s.feet_yaw[feet]])
+        cache = self._hull_cache
+        if cache is None or len(cache[0]) != len(key) or np.abs(cache[0] - key).max() > 1e-3:
+            cache = self._hull_cache = (key, support_polygon(s.feet[feet, :2], s.feet_yaw[feet]))
+        return margin(zmp_xy(s.com, self.mass, s.wrists, hand_forces), cache[1])

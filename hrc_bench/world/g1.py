@@ -13,10 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 import pybullet as p
 
-from ..control import command as C
 from ..control.g1_model import FEET, HANDS, MASSLESS_LINKS, joint_names, urdf_path
 from ..control.wbc import G1WholeBodyController, WBCConfig
 
@@ -67,9 +65,9 @@ class G1Robot:
         self._com_local = (np.array(dyn[3]), np.array(dyn[4]))  # pelvis COM frame in the URDF pelvis frame
         self._com_inv = p.invertTransform(*self._com_local)
         m = self.ctrl.model
-        self._forces = self.cfg.motor_force_scale * m.effortLimit[6:]
-        self._kp = np.full(len(names), self.cfg.motor_position_gain)
-        self._kd = np.full(len(names), self.cfg.motor_velocity_gain)
+        self._forces = (self.cfg.motor_force_scale * m.effortLimit[6:]).tolist()
+        self._kp = [self.cfg.motor_position_gain] * len(names)
+        self._kd = [self.cfg.motor_velocity_gain] * len(names)
         self._cid = p.createConstraint(self.body_id, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0], **kw)
         self._hand_forces = np.zeros((2, 3))
         self._t_acc = 0.0
@@ -131,19 +129,22 @@ class G1Robot:
     def pre_step(self, dt: float) -> None:
         """Call before every physics step of dt [s]; runs the WBC when one of its periods has elapsed."""
         self._t_acc += dt
-        if self._t_acc + 1e-9 < self.ctrl.dt:
+        T = self.ctrl.dt
+        if self._t_acc + 1e-9 < T:
             return
-        self._t_acc -= self.ctrl.dt
+        n = int((self._t_acc + 1e-9) // T)  # > 1 only when the WBC runs faster than the physics
+        self._t_acc -= n * T
         q_meas = self.measured_q()
-        self.ctrl.pull_back(q_meas[:2])
         s = self.ctrl.measure(q_meas)
-        self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), self.ctrl.dt)
-        self.ctrl.regulate_balance(s, self._hand_forces, self.ctrl.dt)
+        self.ctrl.pull_back(q_meas[:2], float(s.base[2]))
+        self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), n * T)
+        self.ctrl.regulate_balance(s, self._hand_forces, n * T)
         if self._u is not None:
             u = self._u.copy()
             u[:3] += self._admittance(s)
             self.ctrl.set_command(u)
-        q = self.ctrl.tick()
+        for _ in range(n):
+            q = self.ctrl.tick()
         self._apply(q, self.ctrl.v_ref)
 
     def state(self) -> G1State:
@@ -179,6 +180,7 @@ class G1Robot:
         pos, orn = self._com_pose(q)
         p.changeConstraint(self._cid, jointChildPivot=pos, jointChildFrameOrientation=orn,
                            maxForce=self.cfg.base_max_force, **kw)
+        # plain lists: PyBullet converts them several times faster than numpy arrays
         p.setJointMotorControlArray(self.body_id, self.joint_ids, p.POSITION_CONTROL,
-                                    targetPositions=q[7:], targetVelocities=v[6:], forces=self._forces,
-                                    positionGains=self._kp, velocityGains=self._kd, **kw)
+                                    targetPositions=q[7:].tolist(), targetVelocities=v[6:].tolist(),
+                                    forces=self._forces, positionGains=self._kp, velocityGains=self._kd, **kw)
