@@ -112,3 +112,20 @@ def test_every_model_drives_the_human_in_the_env(name):
     assert info["g1"]["t"] == 0.5
     assert env.core.describe()["partner"]["model"] == name
     env.close()
+
+
+def test_leader_reaches_the_goal_of_a_straight_scenario_with_a_passive_robot():
+    """S31 is a straight 4 m carry. The G1 commands zero velocity (a = −u_base/M on the base channels), so
+    only its admittance to the hand forces moves it: the leader drags the formation to the goal."""
+    env = hrc_bench.parallel_env("HRC-S31-v0", human="leader", anchors="straight", learners=("g1",))
+    env.reset(seed=0)
+    for _ in range(90):
+        ub = env.core.nominal("g1")
+        a = np.zeros(11, np.float32)
+        a[:3] = np.clip(-ub[:3] / SCALE[:3], -1, 1)
+        _, _, term, trunc, info = env.step({"g1": a})
+        if term["g1"] or trunc["g1"]:
+            break
+    ep = info["g1"]["episode"]
+    assert ep["success"], ep
+    env.close()

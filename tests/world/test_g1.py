@@ -5,6 +5,7 @@ import pybullet as p
 import pytest
 
 from hrc_bench.control import command as C
+from hrc_bench.control.wbc import WBCConfig
 from hrc_bench.world.g1 import G1Robot
 from hrc_bench.world.g1_script import SCRIPT, make_world, run_script
 
@@ -13,8 +14,10 @@ PHYSICS_DT = 1 / 240
 
 @pytest.fixture(scope="module")
 def world():
+    """The controller's tracking on its own: the balance regulation (which moves the pelvis back over the
+    feet under a forward load, at the wrists' expense) is off here and tested below."""
     cid = make_world()
-    robot = G1Robot(cid)
+    robot = G1Robot(cid, WBCConfig(balance_gain=0.0))
     yield cid, robot
     p.disconnect(cid)
 
@@ -124,7 +127,16 @@ def test_two_clients_are_independent():
                 r.pre_step(PHYSICS_DT)
                 p.stepSimulation(physicsClientId=c)
         assert ra.state().base_xy[0] > 0.2
-        assert abs(rb.state().base_xy[0]) < 1e-3
+        # rb, never commanded, moves exactly as a robot alone in its own world does (the balance regulation
+        # settles its pelvis by a few mm): nothing leaks between clients
+        c = make_world()
+        rc = G1Robot(c)
+        for _ in range(240):
+            rc.pre_step(PHYSICS_DT)
+            p.stepSimulation(physicsClientId=c)
+        np.testing.assert_allclose(rb.state().base_xy, rc.state().base_xy, atol=1e-9)
+        assert abs(rb.state().base_xy[0]) < 0.02
+        p.disconnect(c)
     finally:
         p.disconnect(a)
         p.disconnect(b)
@@ -174,3 +186,30 @@ def test_the_resolved_config_is_json_serialisable(world):
     _, robot = world
     rec = json.loads(json.dumps(dataclasses.asdict(robot.cfg)))
     assert rec["wbc_rate"] == 120.0 and rec["gait"]["swing_time"] == 0.4 and rec["osqp"]["warm_starting"]
+
+
+def test_balance_regulation_keeps_the_zmp_inside_under_a_forward_load():
+    """Holding 4 kg at the hands and pulled forward by 2 × 10 N: without the regulation the ZMP sits on the
+    toes' edge; with it the pelvis moves back and the margin stays positive."""
+    forces = np.array([[10.0, 0.0, -20.0], [10.0, 0.0, -20.0]])
+    margins = {}
+    for gain in (0.0, WBCConfig().balance_gain):
+        cid = make_world()
+        robot = G1Robot(cid, WBCConfig(balance_gain=gain))
+        robot.reset((0.0, 0.0, 0.0), robot.ctrl.default_wrists)
+        u = np.zeros(C.DIM)
+        u[C.HCOM], u[C.PITCH] = robot.nominal_posture()
+        robot.set_command(u)
+        ms = []
+        for k in range(480):
+            robot.set_hand_forces(forces)
+            robot.pre_step(PHYSICS_DT)
+            p.stepSimulation(physicsClientId=cid)
+            if k >= 240:
+                ms.append(robot.state().balance_margin)
+        margins[gain] = min(ms)
+        if gain > 0:
+            assert robot.ctrl.balance_offset[0] < -0.01  # the pelvis went back
+        p.disconnect(cid)
+    assert margins[WBCConfig().balance_gain] > 0.02
+    assert margins[WBCConfig().balance_gain] > margins[0.0] + 0.02
