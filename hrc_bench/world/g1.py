@@ -17,6 +17,7 @@ import pybullet as p
 
 from ..control.g1_model import FEET, HANDS, MASSLESS_LINKS, joint_names, urdf_path
 from ..control.wbc import G1WholeBodyController, WBCConfig
+from .quiet import quiet_stdout
 
 #: mass and inertia given to the URDF links without <inertial> (PyBullet would make them 1 kg each)
 SENSOR_MASS = 1e-4  # [kg]
@@ -48,7 +49,8 @@ class G1Robot:
         self.cfg = self.ctrl.cfg
         kw = dict(physicsClientId=client_id)
         self._kw = kw
-        self.body_id = p.loadURDF(urdf_path(), [0, 0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE, **kw)
+        with quiet_stdout():  # PyBullet prints a warning per sensor link without <inertial> (fixed below)
+            self.body_id = p.loadURDF(urdf_path(), [0, 0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE, **kw)
         names = joint_names(self.ctrl.model)
         by_name, links = {}, {}
         for j in range(p.getNumJoints(self.body_id, **kw)):

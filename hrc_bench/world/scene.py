@@ -15,6 +15,7 @@ import numpy as np
 import pybullet as p
 
 from hrc_bench.scenario import ScenarioSpec
+from hrc_bench.world.quiet import quiet_stdout
 
 GROUND, WALLS, G1, HUMAN, OBJECT = 1, 2, 4, 8, 16
 MASKS = {
@@ -66,7 +67,8 @@ class Scene:
                                     deterministicOverlappingPairs=1, physicsClientId=c)
         p.setGravity(0, 0, -cfg.gravity, physicsClientId=c)
         floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
-        floor_vis = p.createVisualShape(p.GEOM_PLANE, rgbaColor=[0.85, 0.85, 0.82, 1], physicsClientId=c)
+        with quiet_stdout():  # "No default visual for URDF_GEOM_PLANE"
+            floor_vis = p.createVisualShape(p.GEOM_PLANE, rgbaColor=[0.85, 0.85, 0.82, 1], physicsClientId=c)
         self.floor = p.createMultiBody(0, floor, floor_vis, physicsClientId=c)
         p.changeDynamics(self.floor, -1, lateralFriction=1.0, physicsClientId=c)
         set_group(c, self.floor, GROUND)
