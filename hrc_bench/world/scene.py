@@ -66,10 +66,10 @@ class Scene:
         p.setPhysicsEngineParameter(fixedTimeStep=1.0 / cfg.physics_hz, numSolverIterations=cfg.solver_iterations,
                                     deterministicOverlappingPairs=1, physicsClientId=c)
         p.setGravity(0, 0, -cfg.gravity, physicsClientId=c)
-        floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         with quiet_stdout():  # "No default visual for URDF_GEOM_PLANE"
+            floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
             floor_vis = p.createVisualShape(p.GEOM_PLANE, rgbaColor=[0.85, 0.85, 0.82, 1], physicsClientId=c)
-        self.floor = p.createMultiBody(0, floor, floor_vis, physicsClientId=c)
+            self.floor = p.createMultiBody(0, floor, floor_vis, physicsClientId=c)
         p.changeDynamics(self.floor, -1, lateralFriction=1.0, physicsClientId=c)
         set_group(c, self.floor, GROUND)
         self.walls = [self._wall(w) for w in spec.walls]
