@@ -16,11 +16,7 @@ class IPPO(MultiAgentAlgorithm):
     name = NAME
     centralized = False
 
-    def update_actors(self, buf):
-        info = {}
-        for a in self.agents:
-            info.update(self.ppo_epochs(a, buf, self.policy_advantage(buf, a)))
-        return info
+    # actors: MultiAgentAlgorithm.update_actors — simultaneous, independent PPO epochs
 
 
 def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True):

@@ -18,11 +18,7 @@ class MAPPO(MultiAgentAlgorithm):
     name = NAME
     centralized = True
 
-    def update_actors(self, buf):
-        info = {}
-        for a in self.agents:
-            info.update(self.ppo_epochs(a, buf, self.policy_advantage(buf, a)))
-        return info
+    # actors: MultiAgentAlgorithm.update_actors — simultaneous, independent PPO epochs
 
 
 def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True):

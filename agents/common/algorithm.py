@@ -60,7 +60,12 @@ class MultiAgentAlgorithm:
         return torch.optim.Adam(actor.parameters(), lr=self.cfg.lr, weight_decay=self.cfg.weight_decay)
 
     def update_actors(self, buf: RolloutBuffer) -> dict[str, float]:
-        raise NotImplementedError
+        """Default: every actor takes its PPO epochs at once, independently, on its own advantage (IPPO,
+        MAPPO). HAPPO, HATRPO and PCGrad override this."""
+        info = {}
+        for a in self.agents:
+            info.update(self.ppo_epochs(a, buf, self.policy_advantage(buf, a)))
+        return info
 
     # -- acting ---------------------------------------------------------------------------------------
     def critic_key(self, agent: str) -> str:
