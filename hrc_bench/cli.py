@@ -127,12 +127,23 @@ def _egomap_run(args) -> int:
     return 0
 
 
+def _bench_args(p: argparse.ArgumentParser) -> None:
+    from hrc_bench.bench import add_arguments
+    add_arguments(p)
+
+
+def _bench(a: argparse.Namespace) -> int:
+    from hrc_bench.bench import run_cli
+    return run_cli(a)
+
+
 COMMANDS: dict[str, tuple[Callable, Callable, str]] = {
     "list": (_list_args, _list_run, "list registered scenarios, partners, anchor providers and agents"),
     "egomap": (_egomap_args, _egomap_run, "write each agent's egocentric map with grid and anchors"),
     "evaluate": (_evaluate_args, _evaluate, "evaluate an agent on the fixed protocol"),
     "leaderboard": (_leaderboard_args, _leaderboard, "validate records and render leaderboard/README.md and index.html"),
     "check-agent": (_check_agent_args, _check_agent, "check an agent plugin before submitting it"),
+    "bench": (_bench_args, _bench, "speed benchmark: physics floor, env step, QP, evaluation, training, memory"),
 }
 
 

@@ -1,0 +1,554 @@
+"""``hrc-bench bench``: the speed benchmark — physics floor, env step cost, QP, evaluation, training, memory.
+
+One run measures, on this machine:
+
+| section    | what                                                                                      |
+|------------|-------------------------------------------------------------------------------------------|
+| floor      | raw ``p.stepSimulation`` of each scenario's world (the env's own world right after reset: floor, walls, object, G1 URDF under position motors holding its pose, human capsule, the base constraints, same rate and solver iterations) with no controller, sensors or Python logic |
+| env        | wall time of one policy step (120 physics steps: WBC, partner, grasps, sensors, observation) with the robot-script action (a = 0) and the default partner/anchors; physics steps/s; real-time factor = simulated / wall seconds; ratio env ÷ (120 × raw step) |
+| controller | QP build + solve median / p99 [µs] and the controller tick, model only, random 2 Hz commands |
+| evaluation | ``evaluate`` (robot-script, local pool) with 1 and 2 workers: episodes/min, env steps/s, scaling |
+| training   | the rollout collector (``hrc_bench_agents.common.rollout.collect``) with 1 and 2 worker processes |
+| memory     | a spawned child builds one env and resets it N times: peak RSS (VmHWM), RSS growth |
+
+Everything runs on one core except the 2-worker figures. Results are written as JSON (``BenchConfig.out``)
+with the resolved config and the machine; the printed table gives each target, the value and PASS/MISS.
+Timing is wall-clock (``time.perf_counter``): on a shared machine, record the load next to the figures.
+"""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+ALL_SCENARIOS = tuple(f"HRC-S{c}{k}-v0" for c in (1, 2, 3) for k in (1, 2, 3))
+
+
+@dataclass
+class BenchConfig:
+    """Sizes of each measurement (defaults: the full run, a few minutes on 2 cores)."""
+
+    scenarios: tuple[str, ...] = ALL_SCENARIOS  #: scenarios of the floor / env-cost sections
+    raw_steps: int = 1200                   #: raw physics steps per scenario (floor)
+    env_steps: int = 8                      #: timed policy steps per scenario (episodes that end are reset, untimed)
+    warmup_steps: int = 1                   #: untimed policy steps after each reset
+    qp_ticks: int = 3000                    #: controller ticks of random commands (QP timing)
+    eval_scenarios: tuple[str, ...] = ("HRC-S11-v0", "HRC-S21-v0")  #: evaluation throughput scenarios
+    eval_episodes: int = 2                  #: episodes per evaluation scenario (per worker count)
+    eval_time_limit_s: float | None = None  #: cap on each evaluation episode's simulated time (None: the scenario's)
+    train_envs: int = 2                     #: sub-envs of the training rollout
+    train_rollout_steps: int = 8            #: vector steps collected per worker count
+    memory_scenario: str = "HRC-S33-v0"     #: scenario of the memory child
+    resets: int = 100                       #: resets in the memory child (the issue's figure is 1000)
+    workers: tuple[int, ...] = (1, 2)       #: worker counts of the evaluation / training sections
+    seed: int = 0
+    out: str = "runs/bench/bench.json"
+
+    @classmethod
+    def quick(cls, **kw) -> "BenchConfig":
+        """The smallest run that fills every field (the test suite's preset, ~20 s)."""
+        base = dict(scenarios=("HRC-S11-v0",), raw_steps=240, env_steps=1, warmup_steps=0, qp_ticks=300,
+                    eval_scenarios=("HRC-S11-v0",), eval_episodes=1, eval_time_limit_s=1.5,
+                    train_rollout_steps=1, resets=2)
+        base.update(kw)
+        return cls(**base)
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+
+@dataclass(frozen=True)
+class Target:
+    key: str            #: dotted path into the result
+    label: str
+    op: str             #: ">=" or "<="
+    value: float
+    unit: str = ""
+
+
+TARGETS = (
+    Target("env.min_real_time_factor", "real-time factor, one core (worst scenario)", ">=", 20.0, "×"),
+    Target("env.max_ratio_env_to_raw", "env cost ÷ raw physics (worst scenario)", "<=", 1.5, "×"),
+    Target("controller.qp_build_plus_solve.median_us", "QP build + solve, median", "<=", 150.0, "µs"),
+    Target("controller.qp_build_plus_solve.p99_us", "QP build + solve, p99", "<=", 500.0, "µs"),
+    Target("evaluation.scaling", "evaluation scaling, 2 workers ÷ 1 (episodes/min)", ">=", 1.7, "×"),
+    Target("memory.peak_mb", "peak RSS of one env instance", "<=", 400.0, "MB"),
+    Target("memory.growth_mb_per_1000_resets", "RSS growth, extrapolated to 1000 resets", "<=", 10.0, "MB"),
+)
+
+
+# ------------------------------------------------------------------------------------------------- helpers
+def cpu_model() -> str:
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def machine() -> dict:
+    mem = _proc_status_kb("/proc/meminfo", "MemTotal")
+    return {"cpu": cpu_model(), "cores": os.cpu_count(), "ram_gb": round(mem / 2 ** 20, 1) if mem else None,
+            "load_avg_1_5_15": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+            "python": platform.python_version(), "platform": platform.platform()}
+
+
+def timing_stats(ts) -> dict:
+    """median / p99 / mean [µs] of durations ``ts`` [s]."""
+    a = np.asarray(ts, float) * 1e6
+    return {"median_us": float(np.median(a)), "p99_us": float(np.percentile(a, 99)), "mean_us": float(a.mean()),
+            "n": int(len(a))}
+
+
+def _proc_status_kb(path: str, key: str) -> int | None:
+    try:
+        with open(path) as f:
+            for line in f:
+                if line.startswith(key + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return None
+
+
+def rss_mb() -> float:
+    """Resident set size of this process [MB] (``/proc/self/status`` VmRSS)."""
+    kb = _proc_status_kb("/proc/self/status", "VmRSS")
+    if kb is None:
+        import resource
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return kb / 1024
+
+
+def peak_rss_mb() -> float:
+    """Peak resident set size of this process [MB] (VmHWM, or ``ru_maxrss``)."""
+    kb = _proc_status_kb("/proc/self/status", "VmHWM")
+    if kb is None:
+        import resource
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return kb / 1024
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Silence C-level stdout (PyBullet's URDF warnings) while building worlds."""
+    sys.stdout.flush()
+    try:
+        fd = os.dup(1)
+    except OSError:
+        yield
+        return
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
+        try:
+            yield
+        finally:
+            sys.stdout.flush()
+            os.dup2(fd, 1)
+            os.close(fd)
+
+
+# ---------------------------------------------------------------------------------------------- controller
+def bench_controller(ticks: int, seed: int = 0) -> dict:
+    """Model-only controller timing: random 2 Hz commands (uniform in the command bounds); QP build, OSQP
+    solve and the whole tick (shaper, gait, QP, integrate). Shared with ``benchmarks/bench_wbc.py``."""
+    import hrc_bench.control.wbc as wbc_mod
+    from hrc_bench.control.wbc import G1WholeBodyController, WBCConfig
+
+    c = G1WholeBodyController(WBCConfig())
+    c.reset()
+    t_build, t_solve, t_tick, iters = [], [], [], []
+    build = wbc_mod.build_qp
+    solve = c.solver.solve
+
+    def timed_build(*a, **k):
+        t = time.perf_counter()
+        out = build(*a, **k)
+        t_build.append(time.perf_counter() - t)
+        return out
+
+    def timed_solve(prob):
+        t = time.perf_counter()
+        x = solve(prob)
+        t_solve.append(time.perf_counter() - t)
+        iters.append(c.solver.last_iter)
+        return x
+
+    wbc_mod.build_qp = timed_build
+    c.solver.solve = timed_solve
+    try:
+        lo, hi = c.command_limits()
+        rng = np.random.default_rng(seed)
+        per_cmd = int(round(c.cfg.wbc_rate / 2))
+        for _ in range(min(200, ticks)):  # warm-up
+            c.tick()
+        t_build.clear(), t_solve.clear(), iters.clear()
+        for k in range(ticks):
+            if k % per_cmd == 0:
+                c.set_command(rng.uniform(lo, hi))
+            t = time.perf_counter()
+            c.tick()
+            t_tick.append(time.perf_counter() - t)
+    finally:
+        wbc_mod.build_qp = build
+    qp = np.asarray(t_build) + np.asarray(t_solve)
+    return {"build_qp": timing_stats(t_build), "osqp_solve": timing_stats(t_solve),
+            "qp_build_plus_solve": timing_stats(qp), "controller_tick": timing_stats(t_tick),
+            "osqp_iterations_median": float(np.median(iters)), "osqp_iterations_p99": float(np.percentile(iters, 99)),
+            "qp_failures": int(c.qp_failures)}
+
+
+# ----------------------------------------------------------------------------------------- floor and env
+class _Probe:
+    """Wall time spent in the physics step, the G1's WBC ticks and the human body, per env step; re-attached
+    after every reset (the world is rebuilt). Instance attributes only: the env's code is not touched."""
+
+    def __init__(self):
+        self.t = {"physics": 0.0, "g1_pre_step": 0.0, "human_pre_step": 0.0}
+        self.wbc_ticks: list[float] = []
+
+    def attach(self, env) -> None:
+        import pybullet as p
+        client = env.scene.client
+        step = p.stepSimulation
+        t = self.t
+
+        def physics():
+            t0 = time.perf_counter()
+            step(physicsClientId=client)
+            t["physics"] += time.perf_counter() - t0
+
+        g1, human = env.g1, env.human
+        g1_pre, human_pre = type(g1).pre_step.__get__(g1), type(human).pre_step.__get__(human)
+
+        def g1_pre_step(dt):
+            due = g1._t_acc + dt + 1e-9 >= g1.ctrl.dt
+            t0 = time.perf_counter()
+            g1_pre(dt)
+            d = time.perf_counter() - t0
+            t["g1_pre_step"] += d
+            if due:
+                self.wbc_ticks.append(d)
+
+        def human_pre_step(dt):
+            t0 = time.perf_counter()
+            human_pre(dt)
+            t["human_pre_step"] += time.perf_counter() - t0
+
+        env.scene.step, g1.pre_step, human.pre_step = physics, g1_pre_step, human_pre_step
+
+    def take(self) -> dict:
+        out = dict(self.t)
+        for k in self.t:
+            self.t[k] = 0.0
+        return out
+
+
+def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
+    """Floor and env cost of one scenario, in one env instance (default partner and anchors)."""
+    import pybullet as p
+
+    from hrc_bench.env.core import HRCCore
+
+    with quiet_stdout():
+        env = HRCCore(scenario)
+        env.reset(seed=cfg.seed)
+    try:
+        # floor: the world as reset left it (motors hold the last targets, constraints in place), stepped raw
+        c = env.scene.client
+        for _ in range(min(60, cfg.raw_steps)):
+            p.stepSimulation(physicsClientId=c)
+        raw = []
+        for _ in range(cfg.raw_steps):
+            t0 = time.perf_counter()
+            p.stepSimulation(physicsClientId=c)
+            raw.append(time.perf_counter() - t0)
+        raw_s = float(np.median(raw))
+        # env: policy steps with a = 0 for the G1 (robot-script) and the partner model for the human
+        probe = _Probe()
+        steps, parts, resets, ends = [], [], 0, {}
+        seed = cfg.seed
+        need_reset = True
+        while len(steps) < cfg.env_steps:
+            if need_reset:
+                with quiet_stdout():
+                    env.reset(seed=seed)
+                seed += 1
+                resets += 1
+                probe.attach(env)
+                for _ in range(cfg.warmup_steps):
+                    if not env.done:
+                        env.step({})
+                need_reset = env.done
+                if need_reset:
+                    continue
+                probe.take()
+            t0 = time.perf_counter()
+            env.step({})
+            steps.append(time.perf_counter() - t0)
+            parts.append(probe.take())
+            if env.done:
+                ends[env.failure or "success"] = ends.get(env.failure or "success", 0) + 1
+                need_reset = True
+        step_s = float(np.median(steps))
+        part = {k: float(np.median([d[k] for d in parts])) for k in parts[0]}
+        part["rest"] = max(0.0, step_s - sum(part.values()))
+        n_sub = env.n_sub
+        sim_s = env.dt_policy
+    finally:
+        env.close()
+    return {"raw_step_us": raw_s * 1e6, "raw_steps_per_s": 1.0 / raw_s,
+            "raw_real_time_factor": env.scene.dt / raw_s,
+            "env_step_ms": step_s * 1e3, "env_step_p90_ms": float(np.percentile(steps, 90)) * 1e3,
+            "physics_steps_per_s": n_sub / step_s, "real_time_factor": sim_s / step_s,
+            "ratio_env_to_raw": step_s / (n_sub * raw_s),
+            "breakdown_ms": {k: v * 1e3 for k, v in part.items()},
+            "in_env_physics_step_us": part["physics"] / n_sub * 1e6,
+            "wbc_tick_in_env": timing_stats(probe.wbc_ticks) if probe.wbc_ticks else None,
+            "timed_steps": len(steps), "resets": resets, "episode_ends": ends}
+
+
+# -------------------------------------------------------------------------------------------- evaluation
+def capped_env_factory(time_limit_s: float, spec, *, learners, anchors, render_mode=None):
+    """The evaluation's default env with its episodes cut at ``time_limit_s`` simulated seconds (a timeout)."""
+    from hrc_bench.evaluation.episode import default_env_factory
+
+    env = default_env_factory(spec, learners=learners, anchors=anchors, render_mode=render_mode)
+    core = env.core
+    core.spec = dataclasses.replace(core.spec, time_limit=min(core.spec.time_limit, time_limit_s))
+    return env
+
+
+def bench_evaluation(cfg: BenchConfig, workers: int) -> dict:
+    import functools
+
+    from hrc_bench.evaluation.runner import EvalConfig, evaluate
+
+    factory = None if cfg.eval_time_limit_s is None else functools.partial(capped_env_factory, cfg.eval_time_limit_s)
+
+    with tempfile.TemporaryDirectory(prefix="hrc-bench-eval-") as tmp:
+        ecfg = EvalConfig(agent="robot-script", scenarios=tuple(cfg.eval_scenarios), episodes=cfg.eval_episodes,
+                          workers=workers, out=tmp, base_seed=cfg.seed + 1)
+        t0 = time.perf_counter()
+        with quiet_stdout():
+            res = evaluate(ecfg, env_factory=factory, progress=False)
+        wall = time.perf_counter() - t0
+        eps = res.record.get("episodes") or []
+    n = res.ran
+    steps = sum(int(e.get("steps") or 0) for e in eps)
+    busy = sum(float(e.get("wall_s") or 0.0) for e in eps)  # inside episodes, summed over workers
+    return {"workers": workers, "episodes": n, "errors": res.errors, "wall_s": wall, "episodes_per_min": 60 * n / wall,
+            "env_steps": steps, "env_steps_per_s": steps / wall, "episode_wall_s_sum": busy,
+            "startup_and_overhead_s": max(0.0, wall - busy / workers)}
+
+
+# ---------------------------------------------------------------------------------------------- training
+def bench_training(cfg: BenchConfig, workers: int) -> dict:
+    """Rollout collection (policy forward + vector env step, auto-reset included) of the reference trainer."""
+    import torch
+    from hrc_bench_agents.cli_train import default_env_fns
+    from hrc_bench_agents.common.buffer import RolloutBuffer
+    from hrc_bench_agents.common.config import TrainConfig
+    from hrc_bench_agents.common.rollout import EpisodeStats, VecMultiAgentEnv, collect
+    from hrc_bench_agents.mappo import MAPPO
+
+    tcfg = TrainConfig(agent="mappo", num_envs=cfg.train_envs, workers=workers,
+                       rollout_steps=cfg.train_rollout_steps, seed=cfg.seed)
+    torch.manual_seed(cfg.seed)
+    algo = MAPPO(tcfg)
+    with quiet_stdout():
+        vec = VecMultiAgentEnv(default_env_fns(tcfg), workers=workers, seed=cfg.seed)
+    try:
+        with quiet_stdout():
+            obs = vec.reset()
+        buf = RolloutBuffer(tcfg.rollout_steps, vec.num_envs, algo.agents, algo.obs_dim, algo.act_dim, algo.heads)
+        t0 = time.perf_counter()
+        with quiet_stdout():
+            collect(vec, algo, buf, obs, EpisodeStats(vec.num_envs))
+        wall = time.perf_counter() - t0
+    finally:
+        vec.close()
+    n = tcfg.rollout_steps * vec.num_envs
+    return {"workers": workers, "num_envs": vec.num_envs, "env_steps": n, "wall_s": wall, "env_steps_per_s": n / wall}
+
+
+# ------------------------------------------------------------------------------------------------ memory
+def _memory_child(conn, scenario: str, resets: int, seed: int) -> None:
+    try:
+        from hrc_bench.env.core import HRCCore
+
+        import_mb = rss_mb()
+        with quiet_stdout():
+            env = HRCCore(scenario)
+            env.reset(seed=seed)
+        first = rss_mb()
+        trace, t_reset = [(1, first)], []
+        warm = max(1, min(10, resets // 5))
+        for i in range(2, resets + 2):
+            t0 = time.perf_counter()
+            with quiet_stdout():
+                env.reset(seed=seed + i)
+            t_reset.append(time.perf_counter() - t0)
+            trace.append((i, rss_mb()))
+        env.close()
+        conn.send({"ok": True, "import_mb": import_mb, "after_first_reset_mb": first, "peak_mb": peak_rss_mb(),
+                   "trace": trace, "warm": warm, "reset_s_median": float(np.median(t_reset)) if t_reset else None})
+    except BaseException as exc:  # reported, not raised: the parent decides
+        conn.send({"ok": False, "error": f"{type(exc).__name__}: {exc}"})
+
+
+def bench_memory(cfg: BenchConfig) -> dict:
+    """A spawned child (nothing inherited): RSS after imports, after building and resetting one env, and over
+    ``cfg.resets`` further resets; growth = a least-squares slope after a warm-up, per 1000 resets."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_memory_child, args=(child, cfg.memory_scenario, cfg.resets, cfg.seed))
+    proc.start()
+    child.close()
+    msg = parent.recv()
+    proc.join()
+    if not msg.get("ok"):
+        raise RuntimeError(f"memory child failed: {msg.get('error')}")
+    trace = np.asarray(msg.pop("trace"), float)
+    warm = msg.pop("warm")
+    tail = trace[trace[:, 0] > warm] if len(trace) > warm + 1 else trace
+    slope = float(np.polyfit(tail[:, 0], tail[:, 1], 1)[0]) if len(tail) >= 2 else 0.0
+    msg.pop("ok")
+    msg.update({"resets": cfg.resets, "final_mb": float(trace[-1, 1]),
+                "growth_mb": float(trace[-1, 1] - tail[0, 1]),
+                "growth_mb_per_1000_resets": slope * 1000, "env_share_mb": msg["peak_mb"] - msg["import_mb"],
+                "rss_trace_mb": trace[:: max(1, len(trace) // 20), 1].round(1).tolist()})
+    return msg
+
+
+# ------------------------------------------------------------------------------------------------ run
+def _get(d: dict, key: str):
+    for k in key.split("."):
+        d = d[k]
+    return d
+
+
+def verdicts(result: dict) -> list[dict]:
+    out = []
+    for t in TARGETS:
+        v = float(_get(result, t.key))
+        ok = v >= t.value if t.op == ">=" else v <= t.value
+        gap = (t.value / v if t.op == ">=" else v / t.value) if v > 0 else math.inf
+        out.append({"key": t.key, "target": f"{t.op} {t.value:g} {t.unit}".strip(), "value": v, "pass": bool(ok),
+                    "gap_factor": None if ok else gap})
+    return out
+
+
+def run(cfg: BenchConfig, log=print) -> dict:
+    """Run every section and write ``cfg.out``; returns the result dict."""
+    import pybullet  # noqa: F401  (its banner before the first section's output)
+
+    t_start = time.perf_counter()
+    res: dict = {"format": "hrc-bench-bench/1", "config": cfg.to_dict(), "machine": machine(),
+                 "note": "wall-clock figures; machine may be shared, see machine.load_avg_1_5_15"}
+    log("controller (QP) …")
+    res["controller"] = bench_controller(cfg.qp_ticks, cfg.seed)
+    log("floor and env cost per scenario …")
+    per = {}
+    for s in cfg.scenarios:
+        per[s] = bench_scenario(s, cfg)
+        log(f"  {s}: env {per[s]['env_step_ms']:.0f} ms/step, RTF {per[s]['real_time_factor']:.1f}, "
+            f"ratio {per[s]['ratio_env_to_raw']:.2f}")
+    res["env"] = {"per_scenario": per,
+                  "min_real_time_factor": min(v["real_time_factor"] for v in per.values()),
+                  "median_real_time_factor": float(np.median([v["real_time_factor"] for v in per.values()])),
+                  "max_ratio_env_to_raw": max(v["ratio_env_to_raw"] for v in per.values()),
+                  "median_ratio_env_to_raw": float(np.median([v["ratio_env_to_raw"] for v in per.values()]))}
+    log("evaluation throughput …")
+    ev = {str(w): bench_evaluation(cfg, w) for w in cfg.workers}
+    lo, hi = str(min(cfg.workers)), str(max(cfg.workers))
+    res["evaluation"] = {"by_workers": ev, "scaling": ev[hi]["episodes_per_min"] / ev[lo]["episodes_per_min"],
+                         "scaling_steps": (ev[hi]["env_steps_per_s"] / ev[lo]["env_steps_per_s"]
+                                           if ev[lo]["env_steps_per_s"] > 0 else 0.0)}
+    log("training throughput …")
+    tr = {str(w): bench_training(cfg, w) for w in cfg.workers}
+    res["training"] = {"by_workers": tr, "scaling": tr[hi]["env_steps_per_s"] / tr[lo]["env_steps_per_s"]}
+    log(f"memory ({cfg.resets} resets in a child process) …")
+    res["memory"] = bench_memory(cfg)
+    res["wall_s"] = time.perf_counter() - t_start
+    res["targets"] = verdicts(res)
+    out = Path(cfg.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(json.dumps(res, indent=2))
+    os.replace(tmp, out)
+    return res
+
+
+def format_table(res: dict) -> str:
+    m = res["machine"]
+    load = m.get("load_avg_1_5_15")
+    lines = [f"machine: {m['cpu']}, {m['cores']} cores, {m['ram_gb']} GB RAM, Python {m['python']}"
+             + (f", load average {load[0]:.2f} (shared machine: figures vary with it)" if load else ""), "",
+             "| scenario | raw step [µs] | env step [ms] | physics steps/s | RTF | env ÷ raw |",
+             "|---|---|---|---|---|---|"]
+    for s, v in res["env"]["per_scenario"].items():
+        lines.append(f"| {s} | {v['raw_step_us']:.0f} | {v['env_step_ms']:.0f} | {v['physics_steps_per_s']:.0f} | "
+                     f"{v['real_time_factor']:.1f} | {v['ratio_env_to_raw']:.2f} |")
+    c = res["controller"]
+    ev, tr, mem = res["evaluation"]["by_workers"], res["training"]["by_workers"], res["memory"]
+    lines += ["", f"QP build + solve: median {c['qp_build_plus_solve']['median_us']:.0f} µs, p99 "
+              f"{c['qp_build_plus_solve']['p99_us']:.0f} µs; controller tick median {c['controller_tick']['median_us']:.0f} µs, "
+              f"p99 {c['controller_tick']['p99_us']:.0f} µs"]
+    for w, v in ev.items():
+        lines.append(f"evaluation, {w} worker(s): {v['episodes']} episodes in {v['wall_s']:.1f} s = "
+                     f"{v['episodes_per_min']:.1f} episodes/min, {v['env_steps_per_s']:.2f} env steps/s")
+    for w, v in tr.items():
+        lines.append(f"training rollout, {w} worker(s), {v['num_envs']} sub-envs: {v['env_steps_per_s']:.2f} env steps/s")
+    lines.append(f"memory: peak {mem['peak_mb']:.0f} MB (imports {mem['import_mb']:.0f} MB), growth "
+                 f"{mem['growth_mb']:+.1f} MB over {mem['resets']} resets "
+                 f"({mem['growth_mb_per_1000_resets']:+.1f} MB per 1000, linear)")
+    lines += ["", "| target | required | measured | |", "|---|---|---|---|"]
+    labels = {t.key: t.label for t in TARGETS}
+    for v in res["targets"]:
+        miss = "" if v["pass"] else f" (×{v['gap_factor']:.2f} off)"
+        lines.append(f"| {labels[v['key']]} | {v['target']} | {v['value']:.4g} | {'PASS' if v['pass'] else 'MISS'}{miss} |")
+    lines.append(f"\nbench wall time {res['wall_s']:.0f} s; JSON: {res['config']['out']}")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------------- CLI
+def add_arguments(p) -> None:
+    d = BenchConfig()
+    p.add_argument("--quick", action="store_true", help="the smallest run that fills every field (~20 s)")
+    p.add_argument("--scenarios", default=None, help="comma list of scenario ids/codes (default: all nine)")
+    p.add_argument("--env-steps", type=int, default=None, help=f"timed policy steps per scenario (default {d.env_steps})")
+    p.add_argument("--raw-steps", type=int, default=None, help=f"raw physics steps per scenario (default {d.raw_steps})")
+    p.add_argument("--qp-ticks", type=int, default=None, help=f"controller ticks (default {d.qp_ticks})")
+    p.add_argument("--resets", type=int, default=None, help=f"resets in the memory child (default {d.resets})")
+    p.add_argument("--out", default=d.out, help=f"JSON output (default {d.out})")
+
+
+def run_cli(a) -> int:
+    from hrc_bench.evaluation.manifest import resolve_scenarios
+
+    over = {k: v for k, v in {"env_steps": a.env_steps, "raw_steps": a.raw_steps, "qp_ticks": a.qp_ticks,
+                              "resets": a.resets}.items() if v is not None}
+    if a.scenarios:
+        over["scenarios"] = tuple(resolve_scenarios(a.scenarios))
+    over["out"] = a.out
+    cfg = BenchConfig.quick(**over) if a.quick else BenchConfig(**over)
+    res = run(cfg, log=lambda s: print(s, file=sys.stderr, flush=True))
+    print(format_table(res))
+    return 0
