@@ -219,6 +219,7 @@ class _Probe:
 
     def __init__(self):
         self.t = {"physics": 0.0, "g1_pre_step": 0.0, "human_pre_step": 0.0}
+        self.ticks = 0
         self.wbc_ticks: list[float] = []
 
     def attach(self, env) -> None:
@@ -231,6 +232,7 @@ class _Probe:
             t0 = time.perf_counter()
             step(physicsClientId=client)
             t["physics"] += time.perf_counter() - t0
+            self.ticks += 1
 
         g1, human = env.g1, env.human
         g1_pre, human_pre = type(g1).pre_step.__get__(g1), type(human).pre_step.__get__(human)
@@ -252,9 +254,11 @@ class _Probe:
         env.scene.step, g1.pre_step, human.pre_step = physics, g1_pre_step, human_pre_step
 
     def take(self) -> dict:
-        out = dict(self.t)
+        """Times [s] since the last call, and "ticks": the physics steps taken."""
+        out = dict(self.t, ticks=self.ticks)
         for k in self.t:
             self.t[k] = 0.0
+        self.ticks = 0
         return out
 
 
@@ -278,37 +282,35 @@ def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
             p.stepSimulation(physicsClientId=c)
             raw.append(time.perf_counter() - t0)
         raw_s = float(np.median(raw))
-        # env: policy steps with a = 0 for the G1 (robot-script) and the partner model for the human
+        # env: policy steps with a = 0 for the G1 (robot-script) and the partner model for the human. Every step
+        # is timed, including the first after a reset (some scenarios fail at their first step, e.g. S32 on
+        # tilt); resets are not timed and are capped at env_steps + 2.
         probe = _Probe()
-        steps, parts, resets, ends = [], [], 0, {}
-        seed = cfg.seed
-        need_reset = True
-        while len(steps) < cfg.env_steps:
-            if need_reset:
-                with quiet_stdout():
-                    env.reset(seed=seed)
-                seed += 1
-                resets += 1
-                probe.attach(env)
-                for _ in range(cfg.warmup_steps):
-                    if not env.done:
-                        env.step({})
-                need_reset = env.done
-                if need_reset:
-                    continue
-                probe.take()
-            t0 = time.perf_counter()
-            env.step({})
-            steps.append(time.perf_counter() - t0)
-            parts.append(probe.take())
+        steps, parts, ticks, ends, resets = [], [], [], {}, 0
+        while len(steps) < cfg.env_steps and resets < cfg.env_steps + 2:
+            with quiet_stdout():
+                env.reset(seed=cfg.seed + resets)
+            probe.attach(env)
+            for _ in range(cfg.warmup_steps if resets == 0 else 0):
+                if not env.done:
+                    env.step({})
+            resets += 1
+            probe.take()
+            while not env.done and len(steps) < cfg.env_steps:
+                t0 = time.perf_counter()
+                env.step({})
+                steps.append(time.perf_counter() - t0)
+                parts.append(probe.take())
+                ticks.append(parts[-1].pop("ticks"))
             if env.done:
                 ends[env.failure or "success"] = ends.get(env.failure or "success", 0) + 1
-                need_reset = True
+        if not steps:
+            raise RuntimeError(f"{scenario}: every episode ended during the warm-up; use warmup_steps=0")
         step_s = float(np.median(steps))
         part = {k: float(np.median([d[k] for d in parts])) for k in parts[0]}
         part["rest"] = max(0.0, step_s - sum(part.values()))
-        n_sub = env.n_sub
-        sim_s = env.dt_policy
+        n_sub = float(np.median(ticks))  # physics steps per policy step (120 unless a drop cut one short)
+        sim_s = n_sub * env.scene.dt
     finally:
         env.close()
     return {"raw_step_us": raw_s * 1e6, "raw_steps_per_s": 1.0 / raw_s,
