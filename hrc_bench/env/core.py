@@ -25,7 +25,7 @@ from hrc_bench.task import observation as O
 from hrc_bench.task.metrics import EpisodeMetrics
 from hrc_bench.task.nominal import agent_command, closest_on_path, object_twist
 from hrc_bench.task.reward import RewardTracker
-from hrc_bench.world.grasp import SpringGrasp
+from hrc_bench.world.grasp import ObjectKinematics, SpringGrasp
 from hrc_bench.world.human import HumanBody
 from hrc_bench.world.objects import TransportObject
 from hrc_bench.world.scene import G1 as G1_GROUP, HUMAN as HUMAN_GROUP, WALLS, Scene, set_group
@@ -110,6 +110,7 @@ class HRCCore:
         set_group(c, self.g1.body_id, G1_GROUP)
         self.human = HumanBody(c, self.cfg.human)
         self.g1_grasps = []
+        self._obj_kin = None  # the grasps' shared view of the object, made with them in reset()
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None, options: dict | None = None) -> dict[str, np.ndarray]:
@@ -147,13 +148,14 @@ class HRCCore:
         c = self.scene.client
         gf = self.cfg
         self.g1_grasps = []
+        kin = self._obj_kin = ObjectKinematics(c, self.obj.body)  # refreshed at the start of every physics tick
         for gp, link in zip((spec.g1.grasp_left, spec.g1.grasp_right), self.g1.hand_links):
             self.g1_grasps.append(SpringGrasp(c, self.obj.body, gp, self.g1.body_id, gf.g1_grasp_stiffness,
                                               gf.g1_grasp_damping, gf.g1_grasp_force, gf.g1_break_force,
-                                              gf.g1_break_time, link=link))
+                                              gf.g1_break_time, link=link, kinematics=kin))
         hcfg = self.cfg.human
         self.human.grasps = [SpringGrasp(c, self.obj.body, gp, self.human.body, hcfg.arm_stiffness, hcfg.arm_damping,
-                                         hcfg.grasp_force, hcfg.break_force, hcfg.break_time)
+                                         hcfg.grasp_force, hcfg.break_force, hcfg.break_time, kinematics=kin)
                              for gp in (spec.human.grasp_left, spec.human.grasp_right)]
         self.t = 0.0
         self.steps = 0
@@ -245,6 +247,8 @@ class HRCCore:
 
     def _physics_tick(self, record: bool = True) -> None:
         dt = self.scene.dt
+        if self._obj_kin is not None:
+            self._obj_kin.update()  # one read of the object's state for the four grasps
         self.g1.pre_step(dt)
         self.human.pre_step(dt)
         if self.g1_grasps:

@@ -4,8 +4,31 @@ The grasp breaks (a drop) when the force through it stays above ``break_force`` 
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pybullet as p
+
+
+class ObjectKinematics:
+    """The object's pose and velocity read once per physics step and shared by all grasps on it.
+
+    ``update()`` must be called after each ``stepSimulation`` and before the grasps' ``apply`` (the env's
+    physics tick does it first thing); between the two nothing moves the object, so every grasp sees what
+    it would have read itself, at one read instead of one per grasp.
+    """
+
+    def __init__(self, client: int, obj: int):
+        self.client, self.obj = client, obj
+        self.update()
+
+    def update(self) -> None:
+        c = self.client
+        pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=c)
+        self.lin, self.ang = p.getBaseVelocity(self.obj, physicsClientId=c)
+        self.pos = np.asarray(pos)
+        self.lin_a = np.asarray(self.lin)
+        self.rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
 
 
 class Grasp:
@@ -43,7 +66,8 @@ class Grasp:
         """Accumulate time over the break force; release and return True when the grasp breaks."""
         if not self.held:
             return False
-        self._over = self._over + dt if float(np.linalg.norm(f)) > self.break_force else 0.0
+        # |f| as np.linalg.norm computes it for a vector (sqrt of f·f), without its per-call overhead
+        self._over = self._over + dt if math.sqrt(f.dot(f)) > self.break_force else 0.0
         if self._over >= self.break_time:
             self.release()
             return True
@@ -69,12 +93,16 @@ class SpringGrasp:
     relaxed human arm is of the order of 10² – 10³ N/m). The G1's grasps use the same model with its own,
     stiffer values (EnvConfig.g1_grasp_stiffness), which stands for the compliance of its rubber hands and
     wrist servos. The grasp breaks as :class:`Grasp` does.
+
+    kinematics: an :class:`ObjectKinematics` of ``obj`` that its owner refreshes every physics step (the env
+    shares one among its four grasps); None reads the object's state from PyBullet at each ``apply``.
     """
 
     def __init__(self, client: int, obj: int, object_local, body: int, stiffness: float = 800.0,
                  damping: float = 60.0, max_force: float = 400.0, break_force: float = 250.0,
-                 break_time: float = 0.25, link: int = -1):
+                 break_time: float = 0.25, link: int = -1, kinematics: ObjectKinematics | None = None):
         self.client, self.obj, self.body, self.link = client, obj, body, link
+        self.kin = kinematics
         self.local = np.asarray(object_local, float)
         self.k, self.d, self.max_force = stiffness, damping, max_force
         self.break_force, self.break_time = break_force, break_time
@@ -84,18 +112,18 @@ class SpringGrasp:
 
     def grasp_point(self) -> tuple[np.ndarray, np.ndarray]:
         """World position and velocity of the grasp point on the object."""
-        pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=self.client)
-        lin, ang = p.getBaseVelocity(self.obj, physicsClientId=self.client)
-        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        r = rot @ self.local
-        return np.asarray(pos) + r, np.asarray(lin) + np.cross(ang, r)
+        kin = self.kin or ObjectKinematics(self.client, self.obj)
+        r = kin.rot @ self.local
+        (a0, a1, a2), (r0, r1, r2) = kin.ang, r.tolist()
+        # ω × r written out (the same products and differences as np.cross, without its overhead)
+        return kin.pos + r, kin.lin_a + np.array([a1 * r2 - a2 * r1, a2 * r0 - a0 * r2, a0 * r1 - a1 * r0])
 
     def apply(self, hand_world: np.ndarray, hand_vel: np.ndarray) -> None:
         if not self.held:
             return
         gp, gv = self.grasp_point()
         f = self.k * (hand_world - gp) + self.d * (hand_vel - gv)
-        n = float(np.linalg.norm(f))
+        n = math.sqrt(f.dot(f))  # = np.linalg.norm(f)
         if n > self.max_force:
             f *= self.max_force / n
         p.applyExternalForce(self.obj, -1, f.tolist(), gp.tolist(), p.WORLD_FRAME, physicsClientId=self.client)

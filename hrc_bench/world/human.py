@@ -133,25 +133,29 @@ class HumanBody:
         self.ref[0] += (c * self.vel[0] - s * self.vel[1]) * dt
         self.ref[1] += (s * self.vel[0] + c * self.vel[1]) * dt
         self.ref[2] += self.vel[2] * dt
-        self._apply()
-        self.apply_hands()
+        pose = self._apply()
+        self.apply_hands(pose)
 
     def _hand_points(self) -> np.ndarray:
         """(2, 3) hand points in the body (CoM) frame, clipped to the arm's reach from each shoulder."""
         drop = self.com - COM_HEIGHT
         lean = math.sin(self.pitch) * (SHOULDER_HEIGHT - COM_HEIGHT)
         out = np.empty((2, 3))
+        off = np.array([lean, 0.0, drop])
+        z = self._z0 + drop
         for i, (dp, side) in enumerate(((self.ref_u[C.LEFT], 1.0), (self.ref_u[C.RIGHT], -1.0))):
-            target = self.hand_base[i] + dp + np.array([lean, 0.0, drop])
+            target = self.hand_base[i] + dp + off
             shoulder = np.array([lean, side * SHOULDER_HALF, SHOULDER_HEIGHT + drop])
             d = target - shoulder
-            n = np.linalg.norm(d)
+            n = math.sqrt(d.dot(d))  # = np.linalg.norm(d)
             if n > ARM_REACH:
                 target = shoulder + d * (ARM_REACH / n)
-            out[i] = target - np.array([0.0, 0.0, self._z0 + drop])
+            out[i] = target
+        out[:, 2] -= z  # minus (0, 0, z): x and y are unchanged, as they were
         return out
 
-    def _apply(self, reset: bool = False) -> None:
+    def _apply(self, reset: bool = False) -> tuple:
+        """Move the base constraint to the reference; returns the body's measured (pos, orn)."""
         x, y, yaw = self.ref
         drop = self.com - COM_HEIGHT
         pos = [x, y, self._z0 + drop]
@@ -161,17 +165,19 @@ class HumanBody:
             p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         p.changeConstraint(self.cid, pos, orn, maxForce=self.cfg.base_force, physicsClientId=self.client)
         # pull the reference back if the body is held off it (the object or a wall pushes back)
-        bpos, _ = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
-        err = np.array(bpos[:2]) - self.ref[:2]
-        n = float(np.linalg.norm(err))
+        pose = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        err = np.array(pose[0][:2]) - self.ref[:2]
+        n = math.sqrt(err.dot(err))  # = np.linalg.norm(err)
         if n > self.cfg.drift_limit:
             self.ref[:2] += err * (1 - self.cfg.drift_limit / n)
+        return pose
 
-    def apply_hands(self) -> None:
-        """Push the spring grasps toward the commanded hand points (call before every physics step)."""
+    def apply_hands(self, pose: tuple | None = None) -> None:
+        """Push the spring grasps toward the commanded hand points (call before every physics step).
+        pose: the body's (pos, orn) if already read this physics step (changing constraints moves nothing)."""
         if not self.grasps:
             return
-        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        pos, orn = pose or p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
         vel, _ = p.getBaseVelocity(self.body, physicsClientId=self.client)
         rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
         hands = np.asarray(pos) + self._hand_points() @ rot.T
