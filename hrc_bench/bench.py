@@ -407,7 +407,9 @@ def _memory_child(conn, scenario: str, resets: int, seed: int) -> None:
             t_reset.append(time.perf_counter() - t0)
             trace.append((i, rss_mb()))
         env.close()
-        conn.send({"ok": True, "import_mb": import_mb, "after_first_reset_mb": first, "peak_mb": peak_rss_mb(),
+        # VmHWM is synced lazily by the kernel and can read a little below a VmRSS sampled earlier
+        peak = max(peak_rss_mb(), max(mb for _, mb in trace))
+        conn.send({"ok": True, "import_mb": import_mb, "after_first_reset_mb": first, "peak_mb": peak,
                    "trace": trace, "warm": warm, "reset_s_median": float(np.median(t_reset)) if t_reset else None})
     except BaseException as exc:  # reported, not raised: the parent decides
         conn.send({"ok": False, "error": f"{type(exc).__name__}: {exc}"})
