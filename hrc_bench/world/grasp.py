@@ -4,8 +4,31 @@ The grasp breaks (a drop) when the force through it stays above ``break_force`` 
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pybullet as p
+
+
+class ObjectKinematics:
+    """The object's pose and velocity read once per physics step and shared by all grasps on it.
+
+    ``update()`` must be called after each ``stepSimulation`` and before the grasps' ``apply`` (the env's
+    physics tick does it first thing); between the two nothing moves the object, so every grasp sees what
+    it would have read itself, at one read instead of one per grasp.
+    """
+
+    def __init__(self, client: int, obj: int):
+        self.client, self.obj = client, obj
+        self.update()
+
+    def update(self) -> None:
+        c = self.client
+        pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=c)
+        self.lin, self.ang = p.getBaseVelocity(self.obj, physicsClientId=c)
+        self.pos = np.asarray(pos)
+        self.lin_a = np.asarray(self.lin)
+        self.rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
 
 
 class Grasp:
@@ -43,7 +66,8 @@ class Grasp:
         """Accumulate time over the break force; release and return True when the grasp breaks."""
         if not self.held:
             return False
-        self._over = self._over + dt if float(np.linalg.norm(f)) > self.break_force else 0.0
+        # |f| as np.linalg.norm computes it for a vector (sqrt of f·f), without its per-call overhead
+        self._over = self._over + dt if math.sqrt(f.dot(f)) > self.break_force else 0.0
         if self._over >= self.break_time:
             self.release()
             return True
@@ -71,14 +95,19 @@ class SpringGrasp:
     wrist servos. Each hand also grips: a torque of at most ``grip_max_torque`` [N·m] (stiffness
     ``grip_stiffness`` [N·m/rad], damping ``grip_damping``) that keeps the object level about the horizontal
     axes. The grasp breaks as :class:`Grasp` does.
+
+    kinematics: an :class:`ObjectKinematics` of ``obj`` that its owner refreshes every physics step (the env
+    shares one among its four grasps); None reads the object's state from PyBullet at each ``apply``.
     """
 
     def __init__(self, client: int, obj: int, object_local, body: int, stiffness: float = 800.0,
                  damping: float = 60.0, max_force: float = 400.0, break_force: float = 250.0,
                  break_time: float = 0.25, link: int = -1, grip_stiffness: float = 30.0,
-                 grip_damping: float = 3.0, grip_max_torque: float = 5.0):
+                 grip_damping: float = 3.0, grip_max_torque: float = 5.0,
+                 kinematics: ObjectKinematics | None = None):
         self.client, self.obj, self.body, self.link = client, obj, body, link
         self.grip = (grip_stiffness, grip_damping, grip_max_torque)
+        self.kin = kinematics
         self.local = np.asarray(object_local, float)
         self.k, self.d, self.max_force = stiffness, damping, max_force
         self.break_force, self.break_time = break_force, break_time
@@ -86,26 +115,22 @@ class SpringGrasp:
         self._over = 0.0
         self._f = np.zeros(3)
 
-    def _object(self):
-        pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=self.client)
-        lin, ang = p.getBaseVelocity(self.obj, physicsClientId=self.client)
-        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        return np.asarray(pos), rot, np.asarray(lin), np.asarray(ang)
-
     def grasp_point(self) -> tuple[np.ndarray, np.ndarray]:
         """World position and velocity of the grasp point on the object."""
-        pos, rot, lin, ang = self._object()
-        r = rot @ self.local
-        return pos + r, lin + np.cross(ang, r)
+        kin = self.kin or ObjectKinematics(self.client, self.obj)
+        r = kin.rot @ self.local
+        (a0, a1, a2), (r0, r1, r2) = kin.ang, r.tolist()
+        # ω × r written out (the same products and differences as np.cross, without its overhead)
+        return kin.pos + r, kin.lin_a + np.array([a1 * r2 - a2 * r1, a2 * r0 - a0 * r2, a0 * r1 - a1 * r0])
 
     def apply(self, hand_world: np.ndarray, hand_vel: np.ndarray) -> None:
         if not self.held:
             return
-        pos, rot, lin, ang = self._object()
-        r = rot @ self.local
-        gp, gv = pos + r, lin + np.cross(ang, r)
+        gp, gv = self.grasp_point()
+        kin = self.kin or ObjectKinematics(self.client, self.obj)
+        rot, ang = kin.rot, kin.ang
         f = self.k * (hand_world - gp) + self.d * (hand_vel - gv)
-        n = float(np.linalg.norm(f))
+        n = math.sqrt(f.dot(f))  # = np.linalg.norm(f)
         if n > self.max_force:
             f *= self.max_force / n
         p.applyExternalForce(self.obj, -1, f.tolist(), gp.tolist(), p.WORLD_FRAME, physicsClientId=self.client)
@@ -118,7 +143,7 @@ class SpringGrasp:
         if kr > 0:
             z = rot[:, 2]
             tau = kr * np.array([z[1], -z[0], 0.0]) - dr * np.array([ang[0], ang[1], 0.0])
-            n = float(np.hypot(tau[0], tau[1]))
+            n = math.hypot(tau[0], tau[1])
             if n > tmax:
                 tau *= tmax / n
             p.applyExternalTorque(self.obj, -1, tau.tolist(), p.WORLD_FRAME, physicsClientId=self.client)
