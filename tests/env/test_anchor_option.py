@@ -1,0 +1,36 @@
+"""Each anchor provider runs through the env's ``anchors=`` option; which one made the anchors is in info."""
+import numpy as np
+import pytest
+
+import hrc_bench
+from hrc_bench import plugins
+
+PROVIDERS = plugins.names("anchor_providers")
+
+
+@pytest.mark.parametrize("provider", PROVIDERS)
+@pytest.mark.parametrize("sid", ["HRC-S13-v0", "HRC-S33-v0"])
+def test_provider_selected_by_the_env_option(provider, sid, monkeypatch):
+    monkeypatch.delenv("HRC_VLM_URL", raising=False)  # no endpoint: the vlm provider must fall back to vision
+    env = hrc_bench.parallel_env(sid, anchors=provider, learners=("g1",))
+    _, info = env.reset(seed=0)
+    anchors = np.asarray(info["g1"]["anchors"])
+    assert anchors.ndim == 2 and anchors.shape[1] == 3 and np.all(np.isfinite(anchors))
+    goal = env.core.spec.goal
+    assert np.hypot(anchors[-1, 0] - goal.x, anchors[-1, 1] - goal.y) < 0.05  # the sequence ends at the goal
+    _, _, _, _, info = env.step({"g1": np.zeros(11, np.float32)})
+    src = info["g1"]["cognition"]["sources"]
+    expected = "vision" if provider == "vlm" else provider
+    assert set(src.values()) == {expected}, src
+    env.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("provider", PROVIDERS)
+@pytest.mark.parametrize("sid", plugins.names("scenarios"))
+def test_every_provider_in_every_scenario_through_the_env(provider, sid, monkeypatch):
+    monkeypatch.delenv("HRC_VLM_URL", raising=False)
+    env = hrc_bench.parallel_env(sid, anchors=provider, learners=("g1",))
+    env.reset(seed=0)
+    env.step({"g1": np.zeros(11, np.float32)})
+    env.close()
