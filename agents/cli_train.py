@@ -57,6 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rollout-steps", type=int, default=d.rollout_steps, help="steps per sub-env per iteration")
     parser.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every, help="iterations")
     parser.add_argument("--anchors", default=d.anchors, help="anchor provider of the envs")
+    parser.add_argument("--init-log-std", type=float, default=d.init_log_std,
+                        help="initial log-std of the actors (a residual policy on a working nominal "
+                             "controller explores best close to it)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -65,7 +68,8 @@ def config_from_args(args) -> TrainConfig:
     return TrainConfig(agent=args.agent, scenarios=tuple(args.scenarios), learners=learners,
                        total_steps=args.steps, num_envs=args.envs, workers=args.workers, seed=args.seed,
                        critic=args.critic, rollout_steps=args.rollout_steps,
-                       checkpoint_every=args.checkpoint_every, anchors=args.anchors)
+                       checkpoint_every=args.checkpoint_every, anchors=args.anchors,
+                       init_log_std=args.init_log_std)
 
 
 def run(args) -> int:

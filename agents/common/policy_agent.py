@@ -18,6 +18,10 @@ class PolicyAgent:
 
     Each output depends on that agent's own observation only. With no checkpoint the actors keep their
     (seeded) initialisation and ``config["untrained"]`` is True.
+
+    ``controls`` defaults to ``("g1",)``: the benchmark scores the robot's policy with the held-out test
+    partners, so a MARL checkpoint's human actor (a trained partner) is left out unless asked for with
+    ``controls=("g1", "human")``.
     """
 
     def __init__(self, name: str, actors: dict[str, GaussianActor], config: dict, untrained: bool = False):
@@ -31,15 +35,19 @@ class PolicyAgent:
     @classmethod
     def from_checkpoint(cls, name: str, checkpoint: str | None = None, *, controls=None, seed: int = 0,
                         **_ignored) -> "PolicyAgent":
+        controls = tuple(controls) if controls else ("g1",)
         if checkpoint is None:
-            cfg = TrainConfig(agent=name, learners=tuple(controls or ("g1", "human")), seed=seed)
+            cfg = TrainConfig(agent=name, learners=controls, seed=seed)
             torch.manual_seed(seed)
             actors = {a: GaussianActor(OBS_DIM, ACT_DIM, cfg.hidden) for a in cfg.learners}
             return cls(name, actors, {"checkpoint": None, "train_config": cfg.to_dict()}, untrained=True)
         ckpt = load_checkpoint(checkpoint, name)
         cfg = json.loads(ckpt["config_json"])
         actors = {}
-        for a in ckpt["controls"]:
+        missing = [a for a in controls if a not in ckpt["controls"]]
+        if missing:
+            raise ValueError(f"checkpoint {checkpoint} has no actor for {missing}; it has {list(ckpt['controls'])}")
+        for a in controls:
             m = GaussianActor(OBS_DIM, ACT_DIM, tuple(cfg["hidden"]))
             m.load_state_dict(ckpt["actors"][a])
             actors[a] = m

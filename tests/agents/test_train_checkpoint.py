@@ -39,8 +39,10 @@ def test_policy_agent_loads_and_acts_deterministically(name, tiny_cfg, tmp_path)
     res = mod.train(tiny_cfg(total_steps=128, learners=learners), env_fns(8, learners), out_dir=str(tmp_path),
                     progress=False)
     factory = {ep.name: ep for ep in md.entry_points(group="hrc_bench.agents")}[name].load()
-    agent = factory(checkpoint=res.checkpoint)
+    agent = factory(checkpoint=res.checkpoint, controls=learners)
     assert agent.controls == learners and agent.id == f"{name}-v0"
+    # by default only the robot's actor is evaluated (the test partners drive the human)
+    assert factory(checkpoint=res.checkpoint).controls == ("g1",)
     agent.reset(seed=3)
     obs = {a: (5 * np.random.default_rng(1).standard_normal(210)).astype(np.float32) for a in ("g1", "human")}
     a1, a2 = agent.act(obs), agent.act(obs)
@@ -55,7 +57,8 @@ def test_policy_agent_loads_and_acts_deterministically(name, tiny_cfg, tmp_path)
 
 def test_untrained_factory_and_worker_processes(tiny_cfg):
     agent = happo.load()
-    assert agent.config["untrained"] and agent.controls == ("g1", "human")
+    assert agent.config["untrained"] and agent.controls == ("g1",)
+    assert happo.load(controls=("g1", "human")).controls == ("g1", "human")
     res = happo.train(tiny_cfg(total_steps=128 * 2, workers=2), env_fns(8), progress=False)
     assert res.global_step == 256
 
