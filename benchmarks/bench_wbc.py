@@ -10,77 +10,14 @@ import argparse
 import json
 import os
 import platform
-import subprocess
 import time
 
 import numpy as np
 import pybullet as p
 
-import hrc_bench.control.wbc as wbc_mod
-from hrc_bench.control.wbc import G1WholeBodyController, WBCConfig
+from hrc_bench.bench import bench_controller, cpu_model as _cpu, timing_stats as _stats
 from hrc_bench.world.g1 import G1Robot
 from hrc_bench.world.g1_script import SCRIPT, format_results, make_world, run_script
-
-
-def _cpu() -> str:
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
-def _stats(ts) -> dict:
-    a = np.asarray(ts) * 1e6
-    return {"median_us": float(np.median(a)), "p99_us": float(np.percentile(a, 99)), "mean_us": float(a.mean()),
-            "n": int(len(a))}
-
-
-def bench_controller(ticks: int, seed: int = 0) -> dict:
-    """Model-only: random 2 Hz commands (uniform in the command bounds) through the controller."""
-    c = G1WholeBodyController(WBCConfig())
-    c.reset()
-    t_build, t_solve, t_tick, iters = [], [], [], []
-    build = wbc_mod.build_qp
-    solve = c.solver.solve
-
-    def timed_build(*a, **k):
-        t = time.perf_counter()
-        out = build(*a, **k)
-        t_build.append(time.perf_counter() - t)
-        return out
-
-    def timed_solve(prob):
-        t = time.perf_counter()
-        x = solve(prob)
-        t_solve.append(time.perf_counter() - t)
-        iters.append(c.solver.last_iter)
-        return x
-
-    wbc_mod.build_qp = timed_build
-    c.solver.solve = timed_solve
-    try:
-        lo, hi = c.command_limits()
-        rng = np.random.default_rng(seed)
-        per_cmd = int(round(c.cfg.wbc_rate / 2))
-        for _ in range(200):  # warm-up
-            c.tick()
-        t_build.clear(), t_solve.clear(), iters.clear()
-        for k in range(ticks):
-            if k % per_cmd == 0:
-                c.set_command(rng.uniform(lo, hi))
-            t = time.perf_counter()
-            c.tick()
-            t_tick.append(time.perf_counter() - t)
-    finally:
-        wbc_mod.build_qp = build
-    qp = np.asarray(t_build) + np.asarray(t_solve)
-    return {"build_qp": _stats(t_build), "osqp_solve": _stats(t_solve), "qp_build_plus_solve": _stats(qp),
-            "controller_tick": _stats(t_tick), "osqp_iterations_median": float(np.median(iters)),
-            "osqp_iterations_p99": float(np.percentile(iters, 99)), "qp_failures": c.qp_failures}
 
 
 def bench_sim() -> tuple[dict, list]:

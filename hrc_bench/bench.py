@@ -17,7 +17,6 @@ Timing is wall-clock (``time.perf_counter``): on a shared machine, record the lo
 """
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
@@ -31,6 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from hrc_bench.world.quiet import quiet_stdout
 
 ALL_SCENARIOS = tuple(f"HRC-S{c}{k}-v0" for c in (1, 2, 3) for k in (1, 2, 3))
 
@@ -141,25 +142,6 @@ def peak_rss_mb() -> float:
         import resource
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return kb / 1024
-
-
-@contextlib.contextmanager
-def quiet_stdout():
-    """Silence C-level stdout (PyBullet's URDF warnings) while building worlds."""
-    sys.stdout.flush()
-    try:
-        fd = os.dup(1)
-    except OSError:
-        yield
-        return
-    with open(os.devnull, "w") as null:
-        os.dup2(null.fileno(), 1)
-        try:
-            yield
-        finally:
-            sys.stdout.flush()
-            os.dup2(fd, 1)
-            os.close(fd)
 
 
 # ---------------------------------------------------------------------------------------------- controller
