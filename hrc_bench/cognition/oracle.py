@@ -22,6 +22,7 @@ How it plans, per scenario (cached per provider instance, keyed by scenario id a
 """
 from __future__ import annotations
 
+import collections
 import math
 from dataclasses import dataclass
 
@@ -154,7 +155,7 @@ class _Map:
     def _search(self):
         cfg = self.cfg
         nb, nj, ni = self.shape
-        ids = np.arange(nb * nj * ni).reshape(self.shape)
+        ids = np.arange(nb * nj * ni, dtype=np.int32).reshape(self.shape)  # int32: halves the peak memory of the edge lists
         pen = cfg.w_clear * np.clip(1 - self.lat_clear / cfg.clear_d0, 0, 1)
         dyaw = 2 * math.pi / nb
         rows, cols, costs = [], [], []
@@ -241,6 +242,24 @@ def _shift(s: slice, d: int) -> slice:
     return slice(s.start + d, s.stop + d)
 
 
+_MAP_CACHE: "collections.OrderedDict[tuple, _Map]" = collections.OrderedDict()
+_MAP_CACHE_SIZE = 4
+
+
+def _shared_map(spec: ScenarioSpec, config: "OracleConfig") -> "_Map":
+    """One C-space map per (scenario, config) in a process, shared by every provider instance (the two
+    agents' providers of an env would otherwise each hold ~50 MB). A bounded cache of a pure function of its
+    arguments, so it changes no result; the config is keyed by its repr (it is not hashable)."""
+    key = (spec, repr(config))
+    if key in _MAP_CACHE:
+        _MAP_CACHE.move_to_end(key)
+    else:
+        _MAP_CACHE[key] = _Map(spec, config)
+        while len(_MAP_CACHE) > _MAP_CACHE_SIZE:
+            _MAP_CACHE.popitem(last=False)
+    return _MAP_CACHE[key]
+
+
 class OracleProvider:
     """The privileged planner (see the module docstring). ``id = "oracle-v0"``."""
 
@@ -265,7 +284,7 @@ class OracleProvider:
     def _map(self, spec: ScenarioSpec) -> _Map:
         key = (spec.id, spec.goal)
         if key not in self._maps:
-            self._maps[key] = _Map(spec, self.config)
+            self._maps[key] = _shared_map(spec, self.config)
         return self._maps[key]
 
     def propose(self, view: AgentView) -> np.ndarray:
