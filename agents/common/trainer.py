@@ -191,3 +191,18 @@ def run_training(algo_cls, name: str, cfg: TrainConfig, env_fns: list[Callable],
         writer.close()
         vec.close()
     return result
+
+
+def export_policy(src: str | os.PathLike, dst: str | os.PathLike) -> dict:
+    """Write an evaluation-only copy of a checkpoint: the actors, the config and the step counter, without
+    critics, optimiser state and RNGs (what gets committed under ``agents/checkpoints/``). It loads with
+    the same agent factories; it cannot resume training."""
+    ckpt = load_checkpoint(src)
+    slim = {k: ckpt[k] for k in ("format", "agent", "id", "controls", "config_json", "actors", "iteration",
+                                 "global_step")}
+    slim["exported_from"] = os.path.basename(str(src))
+    tmp = f"{dst}.tmp"
+    os.makedirs(os.path.dirname(os.path.abspath(dst)), exist_ok=True)
+    torch.save(slim, tmp)
+    os.replace(tmp, dst)
+    return slim

@@ -29,7 +29,7 @@ def test_pettingzoo_parallel_api(sid):
         env.close()
 
 
-@pytest.mark.parametrize("sid", ["HRC-S11-v0", "HRC-S22-v0", "HRC-S33-v0"])
+@pytest.mark.parametrize("sid", IDS)
 def test_pettingzoo_seed_test(sid):
     parallel_seed_test(lambda: hrc_bench.parallel_env(sid), num_cycles=3)
 

@@ -129,3 +129,18 @@ def test_leader_reaches_the_goal_of_a_straight_scenario_with_a_passive_robot():
     ep = info["g1"]["episode"]
     assert ep["success"], ep
     env.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sid", plugins.names("scenarios"))
+@pytest.mark.parametrize("name", MODELS)
+def test_every_model_drives_the_human_in_every_scenario(name, sid):
+    env = hrc_bench.parallel_env(sid, human=name, anchors="straight", learners=("g1",))
+    env.reset(seed=1)
+    x0 = env.core.human.state().base_xy.copy()
+    for _ in range(4):
+        _, _, term, trunc, _ = env.step({"g1": np.zeros(11, np.float32)})
+        if term["g1"] or trunc["g1"]:
+            break
+    assert np.all(np.isfinite(env.core.human.state().base_xy))
+    env.close()
