@@ -1,6 +1,8 @@
-"""A hand's grasp on the object: a point-to-point constraint whose force is read every physics step.
+"""A hand's grasp on the object: a spring-damper with a bounded grip torque, its force known every step.
 
-The grasp breaks (a drop) when the force through it stays above ``break_force`` [N] for ``break_time`` [s].
+Rigid point-to-point constraints were tried first: any mismatch in the two agents' motion then turned into
+hundreds of newtons through the object. The grasp breaks (a drop) when its force stays above
+``break_force`` [N] for ``break_time`` [s].
 """
 from __future__ import annotations
 
@@ -31,59 +33,6 @@ class ObjectKinematics:
         self.rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
 
 
-class Grasp:
-    """Hold the object at ``object_local`` (3,) [m, object frame] with (body, link).
-
-    The child pivot is the hand point in the holder's link frame; it is taken from the current poses when
-    the grasp is made, so making a grasp does not jerk anything. ``max_force`` [N] bounds the constraint.
-    """
-
-    def __init__(self, client: int, obj: int, object_local, body: int, link: int, hand_world,
-                 max_force: float, break_force: float, break_time: float):
-        self.client, self.body, self.link = client, body, link
-        self.break_force, self.break_time = break_force, break_time
-        if link < 0:
-            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
-        else:
-            ls = p.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=client)
-            pos, orn = ls[0], ls[1]
-        inv_p, inv_o = p.invertTransform(pos, orn)
-        child_local, _ = p.multiplyTransforms(inv_p, inv_o, list(hand_world), [0, 0, 0, 1])
-        self.cid = p.createConstraint(obj, -1, body, link, p.JOINT_POINT2POINT, [0, 0, 0], list(object_local),
-                                      list(child_local), physicsClientId=client)
-        p.changeConstraint(self.cid, maxForce=max_force, physicsClientId=client)
-        self.child_local = np.array(child_local)
-        self.held = True
-        self._over = 0.0
-
-    def force(self) -> np.ndarray:
-        """(3,) force through the grasp [N] at the last physics step; zeros once released."""
-        if not self.held:
-            return np.zeros(3)
-        return np.array(p.getConstraintState(self.cid, physicsClientId=self.client)[:3])
-
-    def check_break(self, f: np.ndarray, dt: float) -> bool:
-        """Accumulate time over the break force; release and return True when the grasp breaks."""
-        if not self.held:
-            return False
-        # |f| as np.linalg.norm computes it for a vector (sqrt of f·f), without its per-call overhead
-        self._over = self._over + dt if math.sqrt(f.dot(f)) > self.break_force else 0.0
-        if self._over >= self.break_time:
-            self.release()
-            return True
-        return False
-
-    def move_pivot(self, child_local) -> None:
-        """Move the hand point in the holder's frame (how a kinematic hand reaches)."""
-        if self.held:
-            p.changeConstraint(self.cid, jointChildPivot=list(child_local), physicsClientId=self.client)
-
-    def release(self) -> None:
-        if self.held:
-            p.removeConstraint(self.cid, physicsClientId=self.client)
-            self.held = False
-
-
 class SpringGrasp:
     """A compliant hand: a spring-damper between the hand's commanded point and the grasp point.
 
@@ -94,7 +43,7 @@ class SpringGrasp:
     stiffer values (EnvConfig.g1_grasp_stiffness), which stands for the compliance of its rubber hands and
     wrist servos. Each hand also grips: a torque of at most ``grip_max_torque`` [N·m] (stiffness
     ``grip_stiffness`` [N·m/rad], damping ``grip_damping``) that keeps the object level about the horizontal
-    axes. The grasp breaks as :class:`Grasp` does.
+    axes. The grasp breaks when its force stays above ``break_force`` for ``break_time`` (:meth:`check_break`).
 
     kinematics: an :class:`ObjectKinematics` of ``obj`` that its owner refreshes every physics step (the env
     shares one among its four grasps); None reads the object's state from PyBullet at each ``apply``.
@@ -152,7 +101,16 @@ class SpringGrasp:
     def force(self) -> np.ndarray:
         return self._f.copy() if self.held else np.zeros(3)
 
-    check_break = Grasp.check_break
+    def check_break(self, f: np.ndarray, dt: float) -> bool:
+        """Accumulate time over the break force; release and return True when the grasp breaks."""
+        if not self.held:
+            return False
+        # |f| as np.linalg.norm computes it for a vector (sqrt of f·f), without its per-call overhead
+        self._over = self._over + dt if math.sqrt(f.dot(f)) > self.break_force else 0.0
+        if self._over >= self.break_time:
+            self.release()
+            return True
+        return False
 
     def release(self) -> None:
         self.held = False
