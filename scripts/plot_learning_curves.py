@@ -25,6 +25,20 @@ def scalars(run: str, tag: str):
     return xs, ys
 
 
+RSL_TAGS = {"episode/return": "Train/mean_reward"}  # rsl-rl (ppo) logs its own tags, per iteration
+
+
+def curve(run: str, tag: str):
+    """(env steps, values); rsl-rl's per-iteration x axis is converted with the run's batch size."""
+    x, y = scalars(run, tag)
+    if x or tag not in RSL_TAGS:
+        return x, y
+    import json
+    cfg = json.load(open(os.path.join(run, "config.json")))
+    x, y = scalars(run, RSL_TAGS[tag])
+    return [i * cfg["rollout_steps"] * cfg["num_envs"] for i in x], y
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("runs", nargs="+")
@@ -35,10 +49,11 @@ def main():
     for run in a.runs:
         label = os.path.basename(os.path.normpath(run))
         for ax, tag in zip(axes, ("episode/return", "episode/success_rate")):
-            x, y = scalars(run, tag)
-            ax.plot(x, y, label=label)
+            x, y = curve(run, tag)
+            if x:
+                ax.plot(x, y, label=label)
     axes[0].set(title="episode return (train partners, stochastic policy)", xlabel="env steps")
-    axes[1].set(title="success rate of finished training episodes", xlabel="env steps", ylim=(0, 1))
+    axes[1].set(title="success rate of finished training episodes\n(not logged by rsl-rl)", xlabel="env steps", ylim=(0, 1))
     if a.baseline is not None:
         axes[1].axhline(a.baseline, color="k", ls="--", lw=1, label="robot-script (test partners)")
     for ax in axes:
