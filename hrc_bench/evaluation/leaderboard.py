@@ -18,6 +18,8 @@ interval of the pool. If there are two records of the same agent, anchors and tr
 """
 from __future__ import annotations
 
+import json
+
 import html
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -246,6 +248,11 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["Records with episodes that ended in an error (counted as failures):", ""]
         parts += [f"- `{esc(p)}`: {r['aggregates']['overall']['n_error']} of {r['aggregates']['overall']['n']}"
                   for p, r in with_errors] + [""]
+    mism = _mismatch_lines([r for _, r in rep.records])
+    if mism:
+        parts += ["## Warning: records evaluated on different episodes", "",
+                  "These rows are not directly comparable (different manifest digests):", ""]
+        parts += [f"- {esc(m)}" for m in mism] + [""]
     if rep.bad:
         parts += ["## Invalid records (not shown above)", ""] + [f"- `{esc(p)}`: {esc(r)}" for p, r in rep.bad] + [""]
     return "\n".join(parts)
@@ -275,6 +282,10 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         body += ["<h2>Ablations (Table IV layout)</h2>", _html_table(["Variant", "Agent", "Anchors"] + sub, t["abl"])]
     if plots:
         body += ["<h2>Plots</h2><div class='plots'>"] + [f"<img src='{esc(p)}' alt='{esc(p)}'>" for p in plots] + ["</div>"]
+    mism = _mismatch_lines([r for _, r in rep.records])
+    if mism:
+        body += ["<h2>Warning: records evaluated on different episodes</h2><ul>"] + [
+            f"<li>{esc(m)}</li>" for m in mism] + ["</ul>"]
     if rep.bad:
         body += ["<h2>Invalid records</h2><ul>"] + [f"<li><code>{esc(p)}</code>: {esc(r)}</li>" for p, r in rep.bad] + ["</ul>"]
     style = ("body{font-family:sans-serif;margin:2em;max-width:80em}table{border-collapse:collapse;margin:1em 0}"
@@ -349,6 +360,33 @@ def render_plots(t: dict, folder: Path) -> list[str]:
             bars(short_c, *by_s("tilt_rate_mean", "tilt_rate_std"), "tilt_rate.png", "α̇ (°/s)",
                  "Object tilt rate, carried objects (mean ± std)")
     return written
+
+
+def manifest_mismatches(recs: list[dict]) -> list[tuple[str, dict[str, list[str]]]]:
+    """Scenarios whose records were not evaluated on the same episodes: ``[(scenario, {digest: [agent ids]})]``.
+
+    Rows of one table are only comparable when their episodes agree: the same (episode, partner, seed, start
+    perturbation) list per scenario. The key is computed from the record's own episodes, so the manifest
+    index (which depends on which other scenarios ran in the same call) does not matter."""
+    import hashlib
+    by_sid: dict[str, dict[str, list[str]]] = {}
+    for r in recs:
+        per: dict[str, list] = {}
+        for e in r["episodes"]:
+            per.setdefault(e["scenario_id"], []).append(
+                [e["episode"], e["partner_id"], e["seed"], [round(float(v), 9) for v in e["start_perturbation"]]])
+        for sid, eps in per.items():
+            digest = hashlib.sha256(json.dumps(sorted(eps)).encode()).hexdigest()
+            by_sid.setdefault(sid, {}).setdefault(digest, []).append(r["agent"]["id"] + f" ({r['anchors']})")
+    return [(sid, d) for sid, d in sorted(by_sid.items()) if len(d) > 1]
+
+
+def _mismatch_lines(recs: list[dict]) -> list[str]:
+    out = []
+    for sid, d in manifest_mismatches(recs):
+        groups = "; ".join(f"{', '.join(ids)} [{dg[:8]}]" for dg, ids in d.items())
+        out.append(f"{sid}: {groups}")
+    return out
 
 
 def render(folder: str | Path = "leaderboard") -> Report:

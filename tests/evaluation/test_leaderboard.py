@@ -115,3 +115,15 @@ def test_cli_leaderboard(tmp_path):
     (tmp_path / "results" / "b.json").write_text("[]")
     assert cli.main(["leaderboard", "--dir", str(tmp_path)]) == 0
     assert cli.main(["leaderboard", "--dir", str(tmp_path), "--strict"]) == 1
+
+
+def test_records_on_different_episodes_are_flagged(tmp_path):
+    write(tmp_path, "a.json", make_record("robot-script-v0", {"S11": 60}, n=20))
+    write(tmp_path, "b.json", make_record("happo-v0", {"S11": 70}, n=20))
+    rep = leaderboard.render(tmp_path)
+    assert "different episodes" not in rep.readme.read_text()
+    write(tmp_path, "c.json", make_record("pcgrad-v0", {"S11": 80}, n=10))  # another episode count
+    rep = leaderboard.render(tmp_path)
+    md = rep.readme.read_text()
+    assert "records evaluated on different episodes" in md and "pcgrad-v0" in md.split("different episodes")[1]
+    assert "different episodes" in rep.html.read_text()
