@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import fcl
 import numpy as np
 
+from hrc_bench.geometry import wrap  # noqa: F401  (re-exported for the planners)
 from hrc_bench.scenario import ScenarioSpec, Wall
 
 G1_RADIUS = 0.25     #: the G1's body disc [m]
@@ -113,9 +114,6 @@ def arena_walls(arena, thickness: float = 1.0) -> tuple[Wall, ...]:
             Wall((x0 - t / 2, (y0 + y1) / 2), (t, h)), Wall((x1 + t / 2, (y0 + y1) / 2), (t, h)))
 
 
-def wrap(a):
-    """Angle(s) wrapped to [-π, π)."""
-    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
 
 
 def interpolate(a, b, step_m: float = 0.05, step_yaw: float = math.radians(3.0)) -> np.ndarray:

@@ -21,6 +21,7 @@ from hrc_bench import plugins
 from hrc_bench.cognition.consensus import reconcile
 from hrc_bench.cognition.egomap import formation_of, perceived_walls
 from hrc_bench.cognition.footprint import FormationChecker
+from hrc_bench.geometry import closest_on_path
 from hrc_bench.scenario import ScenarioSpec
 
 AGENTS = ("g1", "human")
@@ -41,15 +42,6 @@ class ReplanRule:
 
 def _pose3(p) -> np.ndarray:
     return np.array([p.x, p.y, p.yaw] if hasattr(p, "x") else p, float)
-
-
-def _dist_to_path(p: np.ndarray, path: np.ndarray) -> float:
-    if len(path) == 1:
-        return float(np.hypot(*(path[0] - p)))
-    a, b = path[:-1], path[1:]
-    ab = b - a
-    t = np.clip(((p - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-12), 0, 1)
-    return float(np.hypot(*(a + t[:, None] * ab - p).T).min())
 
 
 class CognitionLayer:
@@ -130,7 +122,7 @@ class CognitionLayer:
         reason = None
         if r.period_s is not None and t - self.last_plan_t >= r.period_s - 1e-9:
             reason = "period"
-        elif _dist_to_path(p[:2], path) > stray:
+        elif closest_on_path(path, p[:2])[2] > stray:
             reason = "stray"
         elif r.on_anchor_reached and reached:
             reason = "anchor reached"

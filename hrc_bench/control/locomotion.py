@@ -22,16 +22,9 @@ from typing import Protocol
 
 import numpy as np
 
-
-def rot2(yaw: float) -> np.ndarray:
-    """(2, 2) planar rotation by yaw [rad]."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array(((c, -s), (s, c)))
+from ..geometry import rot2, wrap  # noqa: F401  (re-exported for the controller)
 
 
-def wrap(a):
-    """Angle(s) wrapped to [−π, π)."""
-    return (a + np.pi) % (2 * np.pi) - np.pi
 
 
 @dataclass

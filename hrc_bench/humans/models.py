@@ -35,6 +35,14 @@ def min_jerk(tau: float) -> float:
     return 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
 
 
+def lead(ctx: PartnerContext, speed_scale: float = 1.0, ramp_s: float = 2.0) -> np.ndarray:
+    """The leader's wanted command: u_base with its velocity scaled by ``speed_scale`` and ramped up over
+    ``ramp_s`` [s] by the minimum-jerk profile s(τ) (a smooth 0→1 gain with zero slope at both ends)."""
+    u = ctx.u_base.copy()
+    u[:3] *= speed_scale * min_jerk(ctx.t / ramp_s if ramp_s > 0 else 1.0)
+    return u
+
+
 class _Model:
     """Shared plumbing: a params dataclass, an id, reset with an rng. At most one level of inheritance."""
 
@@ -60,12 +68,7 @@ class Leader(_Model):
         ramp_s: float = 2.0       #: minimum-jerk ramp-up time [s]
 
     def wanted(self, ctx: PartnerContext) -> np.ndarray:
-        u = ctx.u_base.copy()
-        # speed shape of a minimum-jerk start: the derivative of s, normalised to peak 1 → use s itself as a
-        # smooth 0→1 gain (monotone, zero slope at both ends)
-        gain = self.p.speed_scale * min_jerk(ctx.t / self.p.ramp_s if self.p.ramp_s > 0 else 1.0)
-        u[:3] *= gain
-        return u
+        return lead(ctx, self.p.speed_scale, self.p.ramp_s)
 
     def act(self, obs, ctx):
         return _to_action(self.wanted(ctx), ctx)
@@ -167,7 +170,7 @@ class Noisy(_Model):
         tremor_m: float = 0.015   #: wrist tremor std [m]
 
     def act(self, obs, ctx):
-        u = Leader().wanted(ctx)
+        u = lead(ctx)
         u[:3] += self.rng.normal(0.0, self.p.vel_std, 3)
         u[5:11] += self.rng.normal(0.0, self.p.tremor_m, 6)
         return _to_action(u, ctx)
@@ -184,7 +187,7 @@ class Drifter(_Model):
         gain: float = 0.8         #: pull toward its line [1/s]
 
     def act(self, obs, ctx):
-        u = Leader().wanted(ctx)
+        u = lead(ctx)
         u[C.VY] += self.p.gain * self.p.offset_m
         u[C.WZ] += math.copysign(min(abs(u[C.WZ]), self.p.yaw_lead), u[C.WZ]) if abs(u[C.WZ]) > 0.02 else 0.0
         return _to_action(u, ctx)
@@ -201,7 +204,7 @@ class Fatigued(_Model):
         hand_drop_m: float = 0.08  #: how far its hands sink when fully tired [m]
 
     def act(self, obs, ctx):
-        u = Leader().wanted(ctx)
+        u = lead(ctx)
         tired = 1.0 - math.exp(-ctx.t / self.p.tau_s)
         u[:3] *= 1.0 - (1.0 - self.p.min_speed) * tired
         u[C.LEFT.start + 2] -= self.p.hand_drop_m * tired

@@ -17,7 +17,7 @@ policies with unbounded Gaussian heads are expected to overshoot.
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -29,8 +29,6 @@ from hrc_bench.errors import ActionError
 class ActionConfig:
     scale: tuple = (0.30, 0.20, 0.40, 0.06, 0.15, 0.08, 0.08, 0.08, 0.08, 0.08, 0.08)
 
-    def to_dict(self):
-        return asdict(self)
 
 
 def validate(action, agent: str) -> np.ndarray:

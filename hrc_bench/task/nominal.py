@@ -12,12 +12,12 @@ With a = 0 this is the robot-script baseline.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
 from hrc_bench.control import command as C
-from hrc_bench.task.observation import wrap
+from hrc_bench.geometry import closest_on_path, wrap  # noqa: F401  (closest_on_path re-exported)
 
 
 @dataclass
@@ -35,22 +35,6 @@ class NominalConfig:
     k_form: float = 1.0
     k_form_yaw: float = 1.0
 
-    def to_dict(self):
-        return asdict(self)
-
-
-def closest_on_path(path: np.ndarray, p: np.ndarray) -> tuple[int, float, float]:
-    """Closest point of ``p`` (2,) on polyline ``path`` (N, 2): (segment index, fraction, distance [m])."""
-    best = (0, 0.0, float("inf"))
-    for i in range(len(path) - 1):
-        a, b = path[i], path[i + 1]
-        ab = b - a
-        L2 = float(ab @ ab)
-        t = 0.0 if L2 < 1e-12 else min(1.0, max(0.0, float((p - a) @ ab) / L2))
-        d = float(np.linalg.norm(a + t * ab - p))
-        if d < best[2]:
-            best = (i, t, d)
-    return best
 
 
 def _advance(path: np.ndarray, yaws: np.ndarray, i: int, t: float, dist: float):

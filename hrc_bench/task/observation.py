@@ -35,6 +35,8 @@ import math
 
 import numpy as np
 
+from hrc_bench.geometry import wrap  # noqa: F401  (re-exported: the observation's angles use it)
+
 DIM = 210
 N_ANCHORS = 5
 N_RAYS = 36
@@ -52,11 +54,6 @@ for _name, _n in _LAYOUT:
     _i += _n
 assert _i == DIM  # layout is static; checked once at import
 FRAME = slice(0, SLICES["rays"].start)  # the 58 values kept in the temporal buffer
-
-
-def wrap(a: float) -> float:
-    """Wrap an angle to [−π, π)."""
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 def _rot(yaw: float) -> np.ndarray:

@@ -13,7 +13,7 @@ deviation (a 3 m board tilted 5° costs ≈ 0.52 per step), γ = 50 (one drop ou
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -27,8 +27,6 @@ class RewardConfig:
     gamma: float = 50.0
     reach_radius: float = 0.35  # [m]
 
-    def to_dict(self):
-        return asdict(self)
 
 
 class RewardTracker:

@@ -28,7 +28,7 @@ shows up as interaction force rather than as a rigid fight.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
@@ -67,8 +67,6 @@ class HumanConfig:
     admittance_damping: float = 150.0  # [N·s/m] the body yields to the hands' horizontal force: Δv = F / b
     admittance_max: float = 0.3  # [m/s] bound of that yielding
 
-    def to_dict(self):
-        return asdict(self)
 
 
 @dataclass

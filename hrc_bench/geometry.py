@@ -1,0 +1,35 @@
+"""Planar geometry shared by the engine: angle wrapping, 2-D rotation, closest point on a polyline."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def wrap(a):
+    """Angle(s) [rad], a float or an array, wrapped to [−π, π)."""
+    if not isinstance(a, (float, int, np.floating, np.ndarray)):
+        a = np.asarray(a, float)
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def rot2(yaw: float) -> np.ndarray:
+    """(2, 2) planar rotation by yaw [rad] (frame → world)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array(((c, -s), (s, c)))
+
+
+def closest_on_path(path: np.ndarray, p: np.ndarray) -> tuple[int, float, float]:
+    """Closest point of ``p`` (2,) on polyline ``path`` (N ≥ 2, 2): (segment index, fraction, distance [m]).
+
+    Ties go to the earliest segment; a zero-length segment counts as its start point."""
+    path = np.asarray(path, float)
+    a, ab = path[:-1], np.diff(path, axis=0)
+    L2 = (ab * ab).sum(axis=1)
+    ok = L2 >= 1e-12
+    t = np.zeros(len(ab))
+    t[ok] = np.clip(((p - a[ok]) * ab[ok]).sum(axis=1) / L2[ok], 0.0, 1.0)
+    e = a + t[:, None] * ab - p
+    d = np.sqrt((e * e).sum(axis=1))
+    i = int(np.argmin(d))
+    return i, float(t[i]), float(d[i])
