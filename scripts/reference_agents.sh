@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Train, export and evaluate reference agents one after another (issue 7's "train for real" item).
+#
+#   scripts/reference_agents.sh happo:0:20000 ippo:0:8192 ...      # AGENT:SEED:STEPS
+#
+# Each entry: `hrc-bench train` (resumed from its last checkpoint if one exists and the run is not done) →
+# an evaluation-only export in agents/checkpoints/AGENT-sSEED.pt → `hrc-bench evaluate` on all nine scenarios
+# with the test partners (resumes from its episode log) → leaderboard/results/AGENT-v0__oracle__seedSEED.json.
+# Interrupt it at any point and run the same line again: finished work is kept.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+WORKERS="${WORKERS:-2}"
+ENVS="${ENVS:-4}"
+INIT_LOG_STD="${INIT_LOG_STD:--1.6}"
+
+for entry in "$@"; do
+    IFS=: read -r agent seed steps <<<"$entry"
+    run="runs/train/${agent}-s${seed}"
+    ckpt="agents/checkpoints/${agent}-s${seed}.pt"
+    if [[ ! -f "$run/DONE" ]]; then
+        resume=()
+        [[ -f "$run/checkpoint_last.pt" ]] && resume=(--resume "$run/checkpoint_last.pt")
+        echo "== train $agent seed $seed, $steps steps ($(date -u +%H:%M))"
+        hrc-bench train --agent "$agent" --steps "$steps" --envs "$ENVS" --workers "$WORKERS" --seed "$seed" \
+            --init-log-std "$INIT_LOG_STD" --out "$run" --checkpoint-every 5 --no-progress "${resume[@]}"
+        touch "$run/DONE"
+    fi
+    if [[ ! -f "$ckpt" ]]; then
+        python -c "import sys; from hrc_bench_agents.common.trainer import export_policy; \
+export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"
+        cp "$run/config.json" "agents/checkpoints/${agent}-s${seed}.config.json"
+    fi
+    echo "== evaluate $agent seed $seed ($(date -u +%H:%M))"
+    hrc-bench evaluate --agent "$agent" --checkpoint "$ckpt" --scenarios all --partners test --anchors oracle \
+        --workers "$WORKERS" --train-seed "$seed" --out "runs/eval/${agent}-s${seed}" --no-progress
+    mkdir -p leaderboard/results
+    cp "runs/eval/${agent}-s${seed}/result.json" "leaderboard/results/${agent}-v0__oracle__seed${seed}.json"
+done
+hrc-bench leaderboard
