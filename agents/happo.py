@@ -15,7 +15,7 @@ import torch
 
 from hrc_bench_agents.common.algorithm import MultiAgentAlgorithm
 from hrc_bench_agents.common.config import TrainConfig
-from hrc_bench_agents.common.policy_agent import PolicyAgent
+from hrc_bench_agents.common.policy_agent import PolicyAgent, with_shipped_checkpoints
 from hrc_bench_agents.common.trainer import run_training
 
 NAME = "happo"
@@ -55,6 +55,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True):
     return run_training(HAPPO, NAME, cfg, env_fns, out_dir, resume, progress)
 
 
+@with_shipped_checkpoints(NAME)
 def load(checkpoint: str | None = None, **kwargs) -> PolicyAgent:
     """Agent factory (entry point ``hrc_bench.agents: happo``)."""
     return PolicyAgent.from_checkpoint(NAME, checkpoint, **kwargs)

@@ -19,7 +19,7 @@ from torch.nn.utils import parameters_to_vector, vector_to_parameters
 
 from hrc_bench_agents.common.config import TrainConfig
 from hrc_bench_agents.common.networks import gaussian_kl
-from hrc_bench_agents.common.policy_agent import PolicyAgent
+from hrc_bench_agents.common.policy_agent import PolicyAgent, with_shipped_checkpoints
 from hrc_bench_agents.common.trainer import run_training
 from hrc_bench_agents.happo import HAPPO
 
@@ -113,6 +113,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True):
     return run_training(HATRPO, NAME, cfg, env_fns, out_dir, resume, progress)
 
 
+@with_shipped_checkpoints(NAME)
 def load(checkpoint: str | None = None, **kwargs) -> PolicyAgent:
     """Agent factory (entry point ``hrc_bench.agents: hatrpo``)."""
     return PolicyAgent.from_checkpoint(NAME, checkpoint, **kwargs)

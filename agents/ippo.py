@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from hrc_bench_agents.common.algorithm import MultiAgentAlgorithm
 from hrc_bench_agents.common.config import TrainConfig
-from hrc_bench_agents.common.policy_agent import PolicyAgent
+from hrc_bench_agents.common.policy_agent import PolicyAgent, with_shipped_checkpoints
 from hrc_bench_agents.common.trainer import run_training
 
 NAME = "ippo"
@@ -24,6 +24,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True):
     return run_training(IPPO, NAME, cfg, env_fns, out_dir, resume, progress)
 
 
+@with_shipped_checkpoints(NAME)
 def load(checkpoint: str | None = None, **kwargs) -> PolicyAgent:
     """Agent factory (entry point ``hrc_bench.agents: ippo``)."""
     return PolicyAgent.from_checkpoint(NAME, checkpoint, **kwargs)

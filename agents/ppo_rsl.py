@@ -29,7 +29,7 @@ from tensordict import TensorDict
 from torch import nn
 
 from hrc_bench_agents.common.config import TrainConfig
-from hrc_bench_agents.common.policy_agent import PolicyAgent
+from hrc_bench_agents.common.policy_agent import PolicyAgent, with_shipped_checkpoints
 from hrc_bench_agents.common.rollout import EpisodeStats, VecMultiAgentEnv
 from hrc_bench_agents.common.trainer import (TrainResult, atomic_save, make_checkpoint, resume_config,
                                              seed_everything, set_rng_state)
@@ -197,6 +197,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
     return result
 
 
+@with_shipped_checkpoints(NAME)
 def load(checkpoint: str | None = None, **kwargs) -> PolicyAgent:
     """Agent factory (entry point ``hrc_bench.agents: ppo``); controls ("g1",)."""
     kwargs.setdefault("controls", ("g1",))

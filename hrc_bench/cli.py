@@ -8,6 +8,7 @@ Exit codes: 0 success; 1 the command ran but found problems (episode errors, fai
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import Callable
 
@@ -185,6 +186,10 @@ def main(argv: list[str] | None = None) -> int:
     except (HRCError, ValueError) as exc:
         print(f"hrc-bench {args.command}: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `hrc-bench list | head`: the reader left; not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())   # so the interpreter's final flush does not raise again
+        return 0
 
 
 if __name__ == "__main__":

@@ -51,3 +51,19 @@ def test_broken_plugin_is_reported_and_others_keep_working(monkeypatch):
     report = plugins.check_all()
     assert "no_such_module_xyz" in report["humans"]["broken"]
     assert report["humans"]["follower"] is None
+
+
+def test_committed_checkpoints_are_package_data():
+    """A non-editable install must carry agents/checkpoints/*.pt, or `evaluate --agent happo` loses them."""
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "setup.cfg")
+    data = cfg["options.package_data"]["hrc_bench_agents"]
+    assert "checkpoints/*.pt" in data and "checkpoints/*.json" in data
+
+
+def test_cli_output_into_a_closed_pipe_is_quiet():
+    proc = subprocess.Popen([sys.executable, "-m", "hrc_bench.cli", "list"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()        # the reader is gone before the first write, like `hrc-bench list | true`
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 0 and "Traceback" not in err, err

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -11,6 +12,24 @@ from .networks import GaussianActor
 from .trainer import load_checkpoint
 
 OBS_DIM, ACT_DIM = 210, 11
+#: the committed, evaluation-only checkpoints (``<agent>-s<train seed>.pt``), shipped as package data
+CHECKPOINTS = Path(__file__).resolve().parents[1] / "checkpoints"
+
+
+def shipped_checkpoint(name: str, train_seed: int = 0) -> str | None:
+    """Path of the committed checkpoint of ``name`` trained with ``train_seed``, or None if none ships."""
+    path = CHECKPOINTS / f"{name}-s{int(train_seed)}.pt"
+    return str(path) if path.is_file() else None
+
+
+def with_shipped_checkpoints(name: str):
+    """Decorator of an agent factory: gives it ``default_checkpoint(train_seed)`` (see
+    ``hrc_bench.evaluation.episode.default_checkpoint``), so ``hrc-bench evaluate --agent NAME`` scores the
+    committed checkpoint; the factory itself still builds an untrained agent when called without one."""
+    def attach(factory):
+        factory.default_checkpoint = lambda train_seed=0: shipped_checkpoint(name, train_seed)
+        return factory
+    return attach
 
 
 class PolicyAgent:

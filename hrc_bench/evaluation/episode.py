@@ -46,16 +46,29 @@ def default_env_factory(spec: EpisodeSpec, *, learners: tuple[str, ...], anchors
                                   partner_id=spec.partner.get("id"))
 
 
-def load_agent(ref: str, checkpoint: str | None = None):
-    """Build an agent from a registered name (group ``hrc_bench.agents``) or a ``"module:attr"`` factory."""
+def agent_factory(ref: str) -> Callable:
+    """The factory of a registered agent name (group ``hrc_bench.agents``) or of a ``"module:attr"`` ref."""
     if ":" in ref:
         mod, _, attr = ref.partition(":")
-        factory = getattr(importlib.import_module(mod), attr)
-    else:
-        from hrc_bench import plugins
+        return getattr(importlib.import_module(mod), attr)
+    from hrc_bench import plugins
 
-        factory = plugins.load("agents", ref)
-    return factory(checkpoint=checkpoint)
+    return plugins.load("agents", ref)
+
+
+def load_agent(ref: str, checkpoint: str | None = None):
+    """Build an agent from a registered name (group ``hrc_bench.agents``) or a ``"module:attr"`` factory."""
+    return agent_factory(ref)(checkpoint=checkpoint)
+
+
+def default_checkpoint(ref: str, train_seed: int = 0) -> str | None:
+    """The checkpoint an agent's distribution ships for ``train_seed``, or None.
+
+    A factory may carry a ``default_checkpoint(train_seed: int) -> str | None`` attribute (the reference
+    agents point it at their committed checkpoints); evaluation uses it when no checkpoint is given.
+    """
+    fn = getattr(agent_factory(ref), "default_checkpoint", None)
+    return fn(train_seed) if fn is not None else None
 
 
 def clean(x: Any) -> Any:

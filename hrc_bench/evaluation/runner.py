@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Callable
 
 from hrc_bench.errors import HRCError, ResultFileError
-from hrc_bench.evaluation.episode import EpisodeWorker, error_entry, load_agent
+from hrc_bench.evaluation.episode import EpisodeWorker, default_checkpoint, error_entry, load_agent
 from hrc_bench.evaluation.log import EpisodeLog, atomic_write_json
 from hrc_bench.evaluation.manifest import (DEFAULT_BASE_SEED, DEFAULT_EPISODES_PER_SCENARIO, EpisodeSpec,
                                            build_manifest, manifest_digest, resolve_scenarios)
@@ -270,7 +270,14 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     from hrc_bench.evaluation import records
 
     cfg = cfg.resolved()
+    if cfg.checkpoint is None:  # a learned reference agent evaluates its shipped checkpoint by default
+        shipped = default_checkpoint(cfg.agent, cfg.train_seed or 0)
+        if shipped is not None:
+            cfg = dataclasses.replace(cfg, checkpoint=shipped, train_seed=cfg.train_seed or 0)
     agent = load_agent(cfg.agent, cfg.checkpoint)  # fail early, in this process, on a bad name
+    if isinstance(getattr(agent, "config", None), dict) and agent.config.get("untrained"):
+        print(f"warning: {cfg.agent} has no checkpoint (none given, none shipped for train seed "
+              f"{cfg.train_seed or 0}); evaluating its untrained initialisation", file=sys.stderr)
     if env_factory is None:
         import hrc_bench
 
@@ -349,6 +356,9 @@ def summary(result: EvalResult) -> str:
     agg = rec["aggregates"]
     lines = [f"{rec['agent']['id']} · anchors={rec['anchors']} · {len(rec['episodes'])} episodes "
              f"({result.ran} run now, {result.skipped} from the log) → {result.path}"]
+    if rec["agent"].get("checkpoint"):
+        lines.append(f"  checkpoint {rec['agent']['checkpoint']} (train seed {rec['agent'].get('train_seed')}, "
+                     f"sha256 {str(rec['agent'].get('checkpoint_sha256'))[:12]})")
     for sid, a in agg["scenarios"].items():
         lo, hi = a["sr_ci95"] if a["sr_ci95"] else (float("nan"), float("nan"))
         g = f"Γ {a['gamma_mean']:.1f}s" if a["gamma_mean"] is not None else "Γ --"

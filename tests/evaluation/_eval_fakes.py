@@ -179,3 +179,18 @@ class RandomAgent(ZeroAgent):
 
     def act(self, obs):
         return {a: np.random.uniform(-1, 1, 11).astype(np.float32) for a in obs}
+
+
+class ShippedAgent(ZeroAgent):
+    """A factory that ships a checkpoint per training seed (``default_checkpoint``), like the learned
+    reference agents; its config says which checkpoint it was built with."""
+    id = "fake-shipped-v0"
+    shipped_dir = None  # set by the test: a folder holding s<seed>.ckpt files
+
+    def __init__(self, checkpoint=None):
+        self.config = {"checkpoint": checkpoint, "untrained": checkpoint is None}
+
+    @classmethod
+    def default_checkpoint(cls, train_seed=0):
+        path = os.path.join(str(cls.shipped_dir), f"s{train_seed}.ckpt")
+        return path if os.path.exists(path) else None

@@ -124,3 +124,29 @@ def test_a_killed_run_resumes_without_redoing_episodes(tmp_path):
     assert after[:len(before)] == before
     assert sorted(after) == list(range(12)), "every index exactly once: none redone, none missing"
     assert res.skipped == len(before) and res.ran == 12 - len(before) and res.record["complete"]
+
+
+def test_shipped_checkpoint_is_the_default_and_is_recorded(tmp_path, monkeypatch, capsys):
+    import hashlib
+
+    import _eval_fakes
+    (tmp_path / "s0.ckpt").write_bytes(b"seed zero")
+    (tmp_path / "s2.ckpt").write_bytes(b"seed two")
+    monkeypatch.setattr(_eval_fakes.ShippedAgent, "shipped_dir", tmp_path)
+
+    res = _run(tmp_path, "ShippedAgent", workers=0)
+    agent = res.record["agent"]
+    assert agent["checkpoint"] == str(tmp_path / "s0.ckpt") and agent["train_seed"] == 0
+    assert agent["checkpoint_sha256"] == hashlib.sha256(b"seed zero").hexdigest()
+
+    cfg = EvalConfig(agent="_eval_fakes:ShippedAgent", scenarios="S11", episodes=4, workers=0,
+                     out=str(tmp_path / "seed2"), train_seed=2)
+    agent = evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False).record["agent"]
+    assert agent["checkpoint"] == str(tmp_path / "s2.ckpt") and agent["train_seed"] == 2
+
+    capsys.readouterr()
+    cfg = EvalConfig(agent="_eval_fakes:ShippedAgent", scenarios="S11", episodes=4, workers=0,
+                     out=str(tmp_path / "seed1"), train_seed=1)   # none ships for seed 1
+    agent = evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False).record["agent"]
+    assert agent["checkpoint"] is None and agent["config"]["untrained"]
+    assert "untrained" in capsys.readouterr().err
