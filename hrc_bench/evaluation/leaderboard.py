@@ -104,16 +104,21 @@ class Pooled:
     overall: dict
     n_seeds: int
     per_seed_sr: dict  # {train_seed: {scenario: sr}}
+    partner_models: dict  # {partner model: aggregate over its episodes, all scenarios}
 
 
 def pool(group: list[dict]) -> Pooled:
-    cats, eps, per_seed = {}, [], {}
+    cats, eps, per_seed, by_model = {}, [], {}, {}
     for r in group:
         cats.update({s: m["category"] for s, m in r["scenarios"].items()})
         eps.extend(r["episodes"])
         per_seed[r["agent"].get("train_seed")] = {s: a["sr"] for s, a in r["aggregates"]["scenarios"].items()}
+        for e in r["episodes"]:
+            model = (r.get("partners", {}).get(e["partner_id"]) or {}).get("model", "unknown")
+            by_model.setdefault(model, []).append(e)
     agg = stats.aggregate_record(eps, cats)
-    return Pooled(agg["scenarios"], agg["categories"], agg["overall"], len(group), per_seed)
+    models = {m: stats.aggregate(v, carried=False) for m, v in sorted(by_model.items())}
+    return Pooled(agg["scenarios"], agg["categories"], agg["overall"], len(group), per_seed, models)
 
 
 def _scenario_rows(recs: list[dict]) -> list[tuple[str, str, str]]:
@@ -177,6 +182,11 @@ def _tables(recs: list[dict]) -> dict:
     tilt.append(["**Overall**", ""] + [_ms_cell(pooled[a].overall["tilt_rate_mean"], pooled[a].overall["tilt_rate_std"])
                                        for a in ids])
 
+    # SR by partner model: where the agents fail (the same test partners for every row)
+    models = sorted({m for a in ids for m in pooled[a].partner_models})
+    partner_rows = [[esc(m), str(max(pooled[a].partner_models.get(m, {}).get("n", 0) for a in ids))]
+                    + [_sr_cell(pooled[a].partner_models.get(m)) for a in ids] for m in models]
+
     iqm_rows = []
     for a in ids:
         ps = pooled[a].per_seed_sr
@@ -210,7 +220,7 @@ def _tables(recs: list[dict]) -> dict:
                 cells += [_sr_cell(a), _ms_cell(a["gamma_mean"], a["gamma_std"]) if a else "--"]
             abl_rows.append([esc(variant), esc(k[0]), esc(k[1])] + cells)
     return {"ids": ids, "heads": heads, "pooled": pooled, "rows": rows, "sr": sr, "gamma": gamma, "tilt": tilt,
-            "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
+            "partners": partner_rows, "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
 
 
 def _md_table(head: list[str], rows: list[list[str]]) -> str:
@@ -233,7 +243,9 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
                   "Δ = mean SR of the learned agents ÷ robot-script SR − 1. Errors count as failures.", "",
                   "## Completion time Γ (s, mean ± std over successful episodes)", "", _md_table(h, t["gamma"]), "",
                   "## Object tilt rate α̇ (°/s, mean ± std over successful episodes; carried objects only)", "",
-                  _md_table(h, t["tilt"]), ""]
+                  _md_table(h, t["tilt"]), "",
+                  "## Success rate by partner model (SR %, Wilson 95 % interval, all scenarios pooled)", "",
+                  _md_table(["Partner model", "Episodes"] + t["heads"], t["partners"]), ""]
     if t["iqm"]:
         parts += ["## IQM over training seeds (SR %, stratified bootstrap 95 % interval)", "",
                   _md_table(["Agent", "Seeds", "Scenarios", "IQM SR"], t["iqm"]), ""]
@@ -274,7 +286,9 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         body += ["<h2>Success rate (SR %, Wilson 95 % interval)</h2>", _html_table(h + ["Arch. gain Δ"], t["sr"]),
                  "<p>Δ = mean SR of the learned agents ÷ robot-script SR − 1.</p>",
                  "<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),
-                 "<h2>Object tilt rate α̇ (°/s)</h2>", _html_table(h, t["tilt"])]
+                 "<h2>Object tilt rate α̇ (°/s)</h2>", _html_table(h, t["tilt"]),
+                 "<h2>Success rate by partner model</h2>",
+                 _html_table(["Partner model", "Episodes"] + t["heads"], t["partners"])]
     if t["iqm"]:
         body += ["<h2>IQM over training seeds</h2>", _html_table(["Agent", "Seeds", "Scenarios", "IQM SR"], t["iqm"])]
     if t["abl"]:

@@ -14,14 +14,17 @@ ROOT = Path(__file__).resolve().parents[2]
 PAPER_S11 = {"robot-script-v0": 65.4, "happo-v0": 83.6, "hatrpo-v0": 87.9, "pcgrad-v0": 87.7}
 
 
-def make_record(agent_id, sr_by_scenario, n=1000, anchors="oracle", train_seed=None):
-    """A valid record whose episodes give exactly the requested SR (percent) per scenario."""
+def make_record(agent_id, sr_by_scenario, n=1000, anchors="oracle", train_seed=None, fails_with=None):
+    """A valid record whose episodes give exactly the requested SR (percent) per scenario; with
+    ``fails_with`` every episode with a partner of that model fails instead."""
     cfg = EvalConfig(agent=agent_id.rsplit("-v", 1)[0], scenarios=",".join(sr_by_scenario), episodes=n,
                      anchors=anchors, train_seed=train_seed).resolved()
     manifest = build_manifest(cfg.scenarios, "test", n, partners=PARTNERS)
     eps = []
     for s in manifest:
         ok = s.episode < round(sr_by_scenario[s.scenario_id.split("-")[1]] * n / 100)
+        if fails_with is not None:
+            ok = not s.partner_id.startswith(fails_with + "-")
         eps.append({"index": s.index, "scenario_id": s.scenario_id, "episode": s.episode, "partner_id": s.partner_id,
                     "seed": s.seed, "agent_seed": s.agent_seed, "start_perturbation": list(s.start_perturbation),
                     "error": None, "success": ok, "failure": None if ok else "timeout", "duration_s": 30.0 + s.episode % 5,
@@ -127,3 +130,20 @@ def test_records_on_different_episodes_are_flagged(tmp_path):
     md = rep.readme.read_text()
     assert "records evaluated on different episodes" in md and "pcgrad-v0" in md.split("different episodes")[1]
     assert "different episodes" in rep.html.read_text()
+
+
+def test_sr_by_partner_model_shows_where_an_agent_fails(tmp_path):
+    write(tmp_path, "a.json", make_record("robot-script-v0", {"S11": 0, "S21": 0}, n=12, fails_with="hesitant"))
+    write(tmp_path, "b.json", make_record("happo-v0", {"S11": 0, "S21": 0}, n=12, fails_with="noisy"))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    section = md[md.index("## Success rate by partner model"):]
+    rows = {line.split(" | ")[0].strip("| "): line for line in section.splitlines()[3:] if line.startswith("| ")}
+    models = {p["model"] for p in PARTNERS}
+    assert set(rows) == models
+    for m, line in rows.items():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        script, happo = cells[2], cells[3]
+        assert script.startswith("0.0 [" if m == "hesitant" else "100.0 [")
+        assert happo.startswith("0.0 [" if m == "noisy" else "100.0 [")
+    assert int(rows["hesitant"].split("|")[2]) == sum(1 for s in build_manifest("S11,S21", "test", 12, partners=PARTNERS)
+                                                      if s.partner_id.startswith("hesitant-"))
