@@ -1,12 +1,16 @@
 """Learning curves from a training run's TensorBoard log: episode return and success rate vs env steps.
 
-    python scripts/plot_learning_curves.py runs/train/happo-s0 [more runs ...] --out docs/img/curves.png
+    python scripts/plot_learning_curves.py runs/train/*-s* --baseline 0.794 --out docs/img/learning_curves.png
+
+Runs of the same agent (from their config.json) are drawn as one curve: the mean over seeds of the
+EMA-smoothed per-iteration values, with the min–max band across seeds.
 """
 import argparse
 import glob
 import os
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -14,15 +18,17 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 
 def scalars(run: str, tag: str):
-    xs, ys = [], []
-    for f in sorted(glob.glob(os.path.join(run, "tb", "events*"))):
+    """(steps, values) of one tag over the run's event files; where a resumed run logged a step again
+    (the iterations after the last checkpoint of an interrupted run), the newer file's value wins."""
+    by_step = {}
+    for f in sorted(glob.glob(os.path.join(run, "tb", "events*"))):  # the file names start with a timestamp
         ea = EventAccumulator(f)
         ea.Reload()
         if tag in ea.Tags()["scalars"]:
             for s in ea.Scalars(tag):
-                xs.append(s.step)
-                ys.append(s.value)
-    return xs, ys
+                by_step[s.step] = s.value
+    steps = sorted(by_step)
+    return steps, [by_step[k] for k in steps]
 
 
 RSL_TAGS = {"episode/return": "Train/mean_reward"}  # rsl-rl (ppo) logs its own tags, per iteration
@@ -39,26 +45,56 @@ def curve(run: str, tag: str):
     return [i * cfg["rollout_steps"] * cfg["num_envs"] for i in x], y
 
 
+def smooth(y, weight):
+    """Exponential moving average (TensorBoard's smoothing), bias-corrected at the start."""
+    out, acc, norm = [], 0.0, 0.0
+    for v in y:
+        acc = weight * acc + (1 - weight) * v
+        norm = weight * norm + (1 - weight)
+        out.append(acc / norm)
+    return np.asarray(out)
+
+
+def agent_of(run: str) -> str:
+    cfg_path = os.path.join(run, "config.json")
+    if os.path.exists(cfg_path):
+        import json
+        return json.load(open(cfg_path))["agent"]
+    return os.path.basename(os.path.normpath(run)).rsplit("-s", 1)[0]
+
+
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("runs", nargs="+")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+", help="training output folders (runs/train/<agent>-s<seed>)")
     ap.add_argument("--out", default="docs/img/learning_curves.png")
     ap.add_argument("--baseline", type=float, default=None, help="robot-script success rate to draw [0-1]")
+    ap.add_argument("--smooth", type=float, default=0.6, help="EMA weight per logged point (0: raw)")
     a = ap.parse_args()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    groups = {}
     for run in a.runs:
-        label = os.path.basename(os.path.normpath(run))
+        groups.setdefault(agent_of(run), []).append(run)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for (agent, runs), color in zip(sorted(groups.items()), plt.rcParams["axes.prop_cycle"].by_key()["color"]):
         for ax, tag in zip(axes, ("episode/return", "episode/success_rate")):
-            x, y = curve(run, tag)
-            if x:
-                ax.plot(x, y, label=label)
+            curves = [c for c in (curve(r, tag) for r in runs) if c[0]]
+            if not curves:
+                continue
+            n = min(len(x) for x, _ in curves)       # seeds cut to the shortest, on its x axis
+            x = np.asarray(curves[0][0][:n])
+            ys = np.stack([smooth(y[:n], a.smooth) for _, y in curves])
+            label = f"{agent} ({len(curves)} seed{'s' if len(curves) > 1 else ''})"
+            ax.plot(x, ys.mean(0), color=color, label=label)
+            if len(curves) > 1:
+                ax.fill_between(x, ys.min(0), ys.max(0), color=color, alpha=0.2, lw=0)
     axes[0].set(title="episode return (train partners, stochastic policy)", xlabel="env steps")
-    axes[1].set(title="success rate of finished training episodes\n(not logged by rsl-rl)", xlabel="env steps", ylim=(0, 1))
+    axes[1].set(title="success rate of finished training episodes\n(not logged by rsl-rl)", xlabel="env steps",
+                ylim=(0, 1))
     if a.baseline is not None:
         axes[1].axhline(a.baseline, color="k", ls="--", lw=1, label="robot-script (test partners)")
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+    fig.suptitle(f"mean over seeds (band: min–max), EMA smoothing {a.smooth}", fontsize=9)
     fig.tight_layout()
     fig.savefig(a.out, dpi=110)
     print(a.out)
