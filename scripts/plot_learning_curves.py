@@ -31,7 +31,9 @@ def scalars(run: str, tag: str):
     return steps, [by_step[k] for k in steps]
 
 
-RSL_TAGS = {"episode/return": "Train/mean_reward"}  # rsl-rl (ppo) logs its own tags, per iteration
+# rsl-rl (ppo) logs its own tags, per 0-based iteration, each written after that iteration's rollout
+RSL_TAGS = {"episode/return": "Train/mean_reward", "perf/steps_per_s": "Perf/total_fps",
+            "perf/collect_s": "Perf/collection_time", "perf/update_s": "Perf/learning_time"}
 
 
 def curve(run: str, tag: str):
@@ -42,7 +44,7 @@ def curve(run: str, tag: str):
     import json
     cfg = json.load(open(os.path.join(run, "config.json")))
     x, y = scalars(run, RSL_TAGS[tag])
-    return [i * cfg["rollout_steps"] * cfg["num_envs"] for i in x], y
+    return [(i + 1) * cfg["rollout_steps"] * cfg["num_envs"] for i in x], y
 
 
 def smooth(y, weight):
@@ -63,13 +65,46 @@ def agent_of(run: str) -> str:
     return os.path.basename(os.path.normpath(run)).rsplit("-s", 1)[0]
 
 
+def wall_s(run: str) -> float:
+    """Wall time of a run from its event files: the sum over files of last − first event time (a resumed
+    run's gap between the kill and the restart is not counted)."""
+    total = 0.0
+    for f in sorted(glob.glob(os.path.join(run, "tb", "events*"))):
+        ea = EventAccumulator(f)
+        ea.Reload()
+        times = [e.wall_time for t in ea.Tags()["scalars"] for e in ea.Scalars(t)]
+        if times:
+            total += max(times) - min(times)
+    return total
+
+
+def run_table(runs) -> str:
+    """Markdown: per run, env steps, wall time, throughput, learner cost and the final training success."""
+    import json
+    rows = ["| run | agent | seed | env steps | wall (min) | env steps/s | collect s/iter | update s/iter "
+            "| training SR, last 5 iters |", "|---|---|---|---|---|---|---|---|---|"]
+    for run in runs:
+        cfg = json.load(open(os.path.join(run, "config.json")))
+        x, _ = curve(run, "episode/return")
+        mean = lambda tag: (lambda v: f"{np.mean(v):.1f}" if v else "–")(curve(run, tag)[1])
+        _, sr = scalars(run, "episode/success_rate")
+        rows.append(f"| {os.path.basename(os.path.normpath(run))} | {cfg['agent']} | {cfg['seed']} | "
+                    f"{x[-1] if x else 0:,} | {wall_s(run) / 60:.0f} | {mean('perf/steps_per_s')} | "
+                    f"{mean('perf/collect_s')} | {mean('perf/update_s')} | "
+                    f"{f'{100 * np.mean(sr[-5:]):.0f} %' if sr else '– (rsl-rl logs none)'} |")
+    return "\n".join(rows)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="training output folders (runs/train/<agent>-s<seed>)")
     ap.add_argument("--out", default="docs/img/learning_curves.png")
     ap.add_argument("--baseline", type=float, default=None, help="robot-script success rate to draw [0-1]")
     ap.add_argument("--smooth", type=float, default=0.6, help="EMA weight per logged point (0: raw)")
+    ap.add_argument("--table", action="store_true", help="also print a Markdown table of the runs")
     a = ap.parse_args()
+    if a.table:
+        print(run_table(a.runs))
     groups = {}
     for run in a.runs:
         groups.setdefault(agent_of(run), []).append(run)
