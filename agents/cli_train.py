@@ -1,9 +1,8 @@
 """``hrc-bench train``: train a reference agent (entry point ``hrc_bench.commands: train``).
 
 COMMAND = (add_arguments, run): the engine's CLI adds a ``train`` sub-parser, calls ``add_arguments`` on it
-and ``run(args)`` when it is chosen. The default env factory builds
-``hrc_bench.parallel_env(scenario, human=<train-split partner>, anchors=cfg.anchors, learners=...)``,
-with scenarios and train-split partners cycled over the sub-envs.
+and ``run(args)`` when it is chosen. The default sub-envs (:func:`default_env_fns`) cycle, episode by
+episode, through every scenario and every train-split partner (:class:`TaskCycleEnv`).
 """
 from __future__ import annotations
 
@@ -20,18 +19,85 @@ ALGORITHMS = {"ppo": "ppo_rsl", "ippo": "ippo", "mappo": "mappo", "happo": "happ
 
 
 def make_env(scenario: str, partner: dict, anchors: str, learners: tuple[str, ...]):
-    """One sub-env (module-level so that it pickles for any multiprocessing start method)."""
+    """One env of one scenario and train partner (module-level so that it pickles for any start method)."""
     import hrc_bench
     return hrc_bench.parallel_env(scenario, human=partner["model"], human_params=partner.get("params"),
-                                  anchors=anchors, learners=tuple(learners))
+                                  anchors=anchors, learners=tuple(learners), partner_id=partner.get("id"))
+
+
+class TaskCycleEnv:
+    """A PettingZoo ParallelEnv that moves to the next (scenario, partner) task at every reset.
+
+    ``tasks`` is the list of (scenario id, partner dict); the env's k-th episode runs task
+    ``(offset + k * stride) mod len(tasks)``. With sub-env i given ``offset=i, stride=N`` the N sub-envs
+    together take the tasks in order, 0, 1, 2, …, so every scenario and every partner is trained on,
+    whatever N is. An env is rebuilt only when the task changes (≈ 0.3 s; the oracle's maps stay cached).
+    """
+
+    metadata = {"name": "hrc_bench_task_cycle_v0"}
+
+    def __init__(self, tasks: list, offset: int, stride: int, anchors: str, learners: tuple[str, ...]):
+        if not tasks:
+            raise ValueError("TaskCycleEnv needs at least one (scenario, partner) task")
+        self.tasks, self.offset, self.stride = list(tasks), int(offset), max(int(stride), 1)
+        self.anchors, self.learners = anchors, tuple(learners)
+        self.episode = 0                      # episodes started
+        self.task = None                      # the current task index
+        self.env = self._build(self._task_index(0))
+        self.possible_agents = list(self.env.possible_agents)
+
+    def _task_index(self, k: int) -> int:
+        return (self.offset + k * self.stride) % len(self.tasks)
+
+    def _build(self, index: int):
+        scenario, partner = self.tasks[index]
+        self.task = index
+        return make_env(scenario, partner, self.anchors, self.learners)
+
+    @property
+    def agents(self):
+        return self.env.agents
+
+    def observation_space(self, agent):
+        return self.env.observation_space(agent)
+
+    def action_space(self, agent):
+        return self.env.action_space(agent)
+
+    def reset(self, seed=None, options=None):
+        index = self._task_index(self.episode)
+        if index != self.task:
+            self.env.close()
+            self.env = self._build(index)
+        self.episode += 1
+        return self.env.reset(seed=seed, options=options)
+
+    def step(self, actions):
+        return self.env.step(actions)
+
+    def describe(self) -> dict:
+        return self.env.describe()
+
+    def close(self):
+        self.env.close()
+
+
+def training_tasks(scenarios, partners: list[dict], learners: tuple[str, ...]) -> list:
+    """Scenario-major list of (scenario, partner) tasks: consecutive tasks change the scenario, and the
+    partner moves on after each round of scenarios. When the human learns too, no scripted partner ever
+    acts, so the tasks are the scenarios alone (one placeholder partner, no needless env rebuilds)."""
+    if "human" in learners:
+        partners = partners[:1]
+    return [(scenarios[k % len(scenarios)], partners[(k // len(scenarios)) % len(partners)])
+            for k in range(len(scenarios) * len(partners))]
 
 
 def default_env_fns(cfg: TrainConfig) -> list:
-    """``cfg.num_envs`` factories: sub-env i runs scenario i mod S with train-split partner i mod P."""
+    """``cfg.num_envs`` factories of :class:`TaskCycleEnv` over every scenario of ``cfg.scenarios`` and
+    every train-split partner: sub-env i takes tasks i, i + N, i + 2N, …"""
     from hrc_bench.humans.splits import partners
-    train_partners = partners("train")
-    return [functools.partial(make_env, cfg.scenarios[i % len(cfg.scenarios)],
-                              train_partners[i % len(train_partners)], cfg.anchors, tuple(cfg.learners))
+    tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners))
+    return [functools.partial(TaskCycleEnv, tasks, i, cfg.num_envs, cfg.anchors, tuple(cfg.learners))
             for i in range(cfg.num_envs)]
 
 

@@ -1,0 +1,70 @@
+"""The training sub-envs cover every scenario and every train partner, whatever the number of sub-envs."""
+import numpy as np
+import pytest
+from fake_marl_env import FakeParallelEnv
+
+from hrc_bench_agents import cli_train
+from hrc_bench_agents.common.config import SCENARIOS, TrainConfig
+
+PARTNERS = [{"id": f"p{j}", "model": "follower", "params": {}} for j in range(3)]
+
+
+def test_tasks_are_every_scenario_partner_pair_scenario_major():
+    tasks = cli_train.training_tasks(("A", "B"), PARTNERS, ("g1",))
+    assert tasks == [("A", PARTNERS[0]), ("B", PARTNERS[0]), ("A", PARTNERS[1]), ("B", PARTNERS[1]),
+                     ("A", PARTNERS[2]), ("B", PARTNERS[2])]
+    # a learning human replaces the scripted partner: only the scenarios cycle
+    assert cli_train.training_tasks(("A", "B"), PARTNERS, ("g1", "human")) == [("A", PARTNERS[0]), ("B", PARTNERS[0])]
+
+
+@pytest.mark.parametrize("num_envs", [1, 4, 9])
+def test_sub_envs_together_visit_every_task(monkeypatch, num_envs):
+    built = []
+
+    def fake_make_env(scenario, partner, anchors, learners):
+        built.append((scenario, partner["id"]))
+        return FakeParallelEnv(learners, scenario=scenario)
+
+    monkeypatch.setattr(cli_train, "make_env", fake_make_env)
+    tasks = cli_train.training_tasks(SCENARIOS, PARTNERS, ("g1",))     # 27 tasks
+    envs = [cli_train.TaskCycleEnv(tasks, i, num_envs, "oracle", ("g1",)) for i in range(num_envs)]
+    seen = []
+    for _ in range(-(-len(tasks) // num_envs)):                       # enough rounds for every task
+        for env in envs:
+            env.reset(seed=0)
+            seen.append((env.env.scenario, tasks[env.task][1]["id"]))
+            env.step({"g1": np.zeros(11, np.float32)})
+    assert {(s, p["id"]) for s, p in tasks} <= set(seen)
+    assert seen[:len(tasks)] == [(s, p["id"]) for s, p in tasks]      # in order across the sub-envs
+    # rebuilt only on a change of task: one sub-env with one task builds once
+    built.clear()
+    one = cli_train.TaskCycleEnv(tasks[:1], 0, 1, "oracle", ("g1",))
+    for _ in range(3):
+        one.reset(seed=0)
+    assert len(built) == 1 and one.possible_agents == ["g1"]
+
+
+def test_default_env_fns_cover_all_nine_scenarios_with_four_envs(monkeypatch):
+    monkeypatch.setattr(cli_train, "make_env",
+                        lambda scenario, partner, anchors, learners: FakeParallelEnv(learners, scenario=scenario))
+    fns = cli_train.default_env_fns(TrainConfig(num_envs=4, learners=("g1",)))
+    envs = [f() for f in fns]
+    scenarios, partners = set(), set()
+    for _ in range(21 * 9 // 4 + 1):
+        for env in envs:
+            env.reset(seed=0)
+            scenarios.add(env.env.scenario)
+            partners.add(env.tasks[env.task][1]["id"])
+    assert scenarios == set(SCENARIOS) and len(partners) == 21
+
+
+def test_real_sub_env_changes_scenario_between_episodes():
+    env = cli_train.default_env_fns(TrainConfig(num_envs=2, learners=("g1",)))[1]()
+    seen = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=3)
+        assert set(obs) == {"g1"} and obs["g1"].shape == (210,)
+        d = env.describe()
+        seen.append((d["scenario_id"], d["partner"]["id"]))
+    env.close()
+    assert seen == [(SCENARIOS[1], "drifter-train-0"), (SCENARIOS[3], "drifter-train-0")]
