@@ -25,7 +25,7 @@ for entry in "$@"; do
             --init-log-std "$INIT_LOG_STD" --out "$run" --checkpoint-every 5 --no-progress "${resume[@]}"
         touch "$run/DONE"
     fi
-    if [[ ! -f "$ckpt" ]]; then
+    if [[ ! -f "$ckpt" || "$run/checkpoint_last.pt" -nt "$ckpt" ]]; then   # (re)export a newer training run
         python -c "import sys; from hrc_bench_agents.common.trainer import export_policy; \
 export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"
         cp "$run/config.json" "agents/checkpoints/${agent}-s${seed}.config.json"
