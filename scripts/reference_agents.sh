@@ -7,6 +7,8 @@
 # an evaluation-only export in agents/checkpoints/AGENT-sSEED.pt → `hrc-bench evaluate` on all nine scenarios
 # with the test partners (resumes from its episode log) → leaderboard/results/AGENT-v0__oracle__seedSEED.json.
 # Interrupt it at any point and run the same line again: finished work is kept.
+# COMMIT=1 commits each exported checkpoint before it is evaluated (so the record's git commit holds the
+# weights it scored and the checkout is clean) and each record after it is written; use it on a branch.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WORKERS="${WORKERS:-2}"
@@ -30,10 +32,17 @@ for entry in "$@"; do
 export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"
         cp "$run/config.json" "agents/checkpoints/${agent}-s${seed}.config.json"
     fi
+    if [[ "${COMMIT:-0}" == 1 ]] && ! git diff --quiet HEAD -- agents/checkpoints 2>/dev/null \
+            || [[ "${COMMIT:-0}" == 1 && -n "$(git ls-files --others --exclude-standard agents/checkpoints)" ]]; then
+        git add agents/checkpoints && git commit -q -m "$agent seed $seed: evaluation-only checkpoint ($steps steps)"
+    fi
     echo "== evaluate $agent seed $seed ($(date -u +%H:%M))"
     hrc-bench evaluate --agent "$agent" --checkpoint "$ckpt" --scenarios all --partners test --anchors oracle \
         --workers "$WORKERS" --train-seed "$seed" --out "runs/eval/${agent}-s${seed}" --no-progress
     mkdir -p leaderboard/results
     cp "runs/eval/${agent}-s${seed}/result.json" "leaderboard/results/${agent}-v0__oracle__seed${seed}.json"
+    if [[ "${COMMIT:-0}" == 1 ]]; then
+        git add leaderboard/results && { git diff --cached --quiet || git commit -q -m "$agent seed $seed: leaderboard record"; }
+    fi
 done
 hrc-bench leaderboard
