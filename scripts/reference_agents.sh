@@ -32,9 +32,9 @@ for entry in "$@"; do
 export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"
         cp "$run/config.json" "agents/checkpoints/${agent}-s${seed}.config.json"
     fi
-    if [[ "${COMMIT:-0}" == 1 ]] && ! git diff --quiet HEAD -- agents/checkpoints 2>/dev/null \
-            || [[ "${COMMIT:-0}" == 1 && -n "$(git ls-files --others --exclude-standard agents/checkpoints)" ]]; then
-        git add agents/checkpoints && git commit -q -m "$agent seed $seed: evaluation-only checkpoint ($steps steps)"
+    if [[ "${COMMIT:-0}" == 1 ]]; then
+        git add agents/checkpoints
+        git diff --cached --quiet || git commit -q -m "$agent seed $seed: evaluation-only checkpoint ($steps steps)"
     fi
     echo "== evaluate $agent seed $seed ($(date -u +%H:%M))"
     hrc-bench evaluate --agent "$agent" --checkpoint "$ckpt" --scenarios all --partners test --anchors oracle \
@@ -42,7 +42,8 @@ export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"
     mkdir -p leaderboard/results
     cp "runs/eval/${agent}-s${seed}/result.json" "leaderboard/results/${agent}-v0__oracle__seed${seed}.json"
     if [[ "${COMMIT:-0}" == 1 ]]; then
-        git add leaderboard/results && { git diff --cached --quiet || git commit -q -m "$agent seed $seed: leaderboard record"; }
+        git add leaderboard/results
+        git diff --cached --quiet || git commit -q -m "$agent seed $seed: leaderboard record"
     fi
 done
 hrc-bench leaderboard
