@@ -121,7 +121,7 @@ def main():
             ax.plot(x, ys.mean(0), color=color, label=label)
             if len(curves) > 1:
                 ax.fill_between(x, ys.min(0), ys.max(0), color=color, alpha=0.2, lw=0)
-    axes[0].set(title="episode return (train partners, stochastic policy)", xlabel="env steps")
+    axes[0].set(title="episode return of training episodes, stochastic policy\n(ppo: scripted train partners; the others: a learned human)", xlabel="env steps")
     axes[1].set(title="success rate of finished training episodes\n(not logged by rsl-rl)", xlabel="env steps",
                 ylim=(0, 1))
     if a.baseline is not None:
