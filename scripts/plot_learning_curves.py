@@ -6,6 +6,7 @@ Runs of the same agent (from their config.json) are drawn as one curve: the mean
 EMA-smoothed per-iteration values, with the min–max band across seeds.
 """
 import argparse
+import functools
 import glob
 import os
 
@@ -17,16 +18,30 @@ import matplotlib.pyplot as plt  # noqa: E402
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
 
-def scalars(run: str, tag: str):
-    """(steps, values) of one tag over the run's event files; where a resumed run logged a step again
-    (the iterations after the last checkpoint of an interrupted run), the newer file's value wins."""
-    by_step = {}
+@functools.lru_cache(maxsize=None)
+def _events(run: str) -> tuple[dict, float]:
+    """Every scalar of a run's event files, read once: ``({tag: {step: value}}, wall seconds)``.
+
+    Where a resumed run logged a step again (the iterations after the last checkpoint of an interrupted
+    run), the newer file's value wins. The wall time is the sum over files of last − first event time, so
+    the gap between a kill and the restart is not counted."""
+    by_tag, wall = {}, 0.0
     for f in sorted(glob.glob(os.path.join(run, "tb", "events*"))):  # the file names start with a timestamp
         ea = EventAccumulator(f)
         ea.Reload()
-        if tag in ea.Tags()["scalars"]:
-            for s in ea.Scalars(tag):
-                by_step[s.step] = s.value
+        times = []
+        for tag in ea.Tags()["scalars"]:
+            for e in ea.Scalars(tag):
+                by_tag.setdefault(tag, {})[e.step] = e.value
+                times.append(e.wall_time)
+        if times:
+            wall += max(times) - min(times)
+    return by_tag, wall
+
+
+def scalars(run: str, tag: str):
+    """(steps, values) of one tag, in step order."""
+    by_step = _events(run)[0].get(tag, {})
     steps = sorted(by_step)
     return steps, [by_step[k] for k in steps]
 
@@ -65,19 +80,6 @@ def agent_of(run: str) -> str:
     return os.path.basename(os.path.normpath(run)).rsplit("-s", 1)[0]
 
 
-def wall_s(run: str) -> float:
-    """Wall time of a run from its event files: the sum over files of last − first event time (a resumed
-    run's gap between the kill and the restart is not counted)."""
-    total = 0.0
-    for f in sorted(glob.glob(os.path.join(run, "tb", "events*"))):
-        ea = EventAccumulator(f)
-        ea.Reload()
-        times = [e.wall_time for t in ea.Tags()["scalars"] for e in ea.Scalars(t)]
-        if times:
-            total += max(times) - min(times)
-    return total
-
-
 def run_table(runs) -> str:
     """Markdown: per run, env steps, wall time, throughput, learner cost and the final training success."""
     import json
@@ -89,7 +91,7 @@ def run_table(runs) -> str:
         mean = lambda tag: (lambda v: f"{np.mean(v):.1f}" if v else "–")(curve(run, tag)[1])
         _, sr = scalars(run, "episode/success_rate")
         rows.append(f"| {os.path.basename(os.path.normpath(run))} | {cfg['agent']} | {cfg['seed']} | "
-                    f"{x[-1] if x else 0:,} | {wall_s(run) / 60:.0f} | {mean('perf/steps_per_s')} | "
+                    f"{x[-1] if x else 0:,} | {_events(run)[1] / 60:.0f} | {mean('perf/steps_per_s')} | "
                     f"{mean('perf/collect_s')} | {mean('perf/update_s')} | "
                     f"{f'{100 * np.mean(sr[-5:]):.0f} %' if sr else '– (rsl-rl logs none)'} |")
     return "\n".join(rows)

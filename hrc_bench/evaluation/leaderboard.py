@@ -18,9 +18,8 @@ interval of the pool. If there are two records of the same agent, anchors and tr
 """
 from __future__ import annotations
 
-import json
-
 import html
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
