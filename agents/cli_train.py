@@ -82,10 +82,26 @@ class TaskCycleEnv:
         self.env.close()
 
 
-def training_tasks(scenarios, partners: list[dict], learners: tuple[str, ...]) -> list:
+def weighted_partners(partners: list[dict], weights: dict[str, int] | None) -> list[dict]:
+    """``partners`` with each partner of model m listed ``weights[m]`` times (absent: once), the repeats
+    spread out: round r lists, in order, every partner whose weight exceeds r. Unknown models raise."""
+    weights = dict(weights or {})
+    models = sorted({p["model"] for p in partners})
+    for m in weights:
+        if m not in models:
+            from hrc_bench.errors import UnknownNameError
+            raise UnknownNameError("partner model in partner_weights", m, models)
+    rounds = max(weights.values(), default=1)
+    return [p for r in range(rounds) for p in partners if weights.get(p["model"], 1) > r]
+
+
+def training_tasks(scenarios, partners: list[dict], learners: tuple[str, ...],
+                   weights: dict[str, int] | None = None) -> list:
     """Scenario-major list of (scenario, partner) tasks: consecutive tasks change the scenario, and the
-    partner moves on after each round of scenarios. When the human learns too, no scripted partner ever
-    acts, so the tasks are the scenarios alone (one placeholder partner, no needless env rebuilds)."""
+    partner moves on after each round of scenarios; ``weights`` repeats the partners of some models
+    (:func:`weighted_partners`). When the human learns too, no scripted partner ever acts, so the tasks
+    are the scenarios alone (one placeholder partner, no needless env rebuilds)."""
+    partners = weighted_partners(partners, weights)
     if "human" in learners:
         partners = partners[:1]
     return [(scenarios[k % len(scenarios)], partners[(k // len(scenarios)) % len(partners)])
@@ -96,7 +112,7 @@ def default_env_fns(cfg: TrainConfig) -> list:
     """``cfg.num_envs`` factories of :class:`TaskCycleEnv` over every scenario of ``cfg.scenarios`` and
     every train-split partner: sub-env i takes tasks i, i + N, i + 2N, …"""
     from hrc_bench.humans.splits import partners
-    tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners))
+    tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights)
     return [functools.partial(TaskCycleEnv, tasks, i, cfg.num_envs, cfg.anchors, tuple(cfg.learners))
             for i in range(cfg.num_envs)]
 
@@ -126,7 +142,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--init-log-std", type=float, default=d.init_log_std,
                         help="initial log-std of the actors (a residual policy on a working nominal "
                              "controller explores best close to it)")
+    parser.add_argument("--partner-weights", type=parse_partner_weights, default={}, metavar="MODEL=N,...",
+                        help="list each train partner of MODEL N times in the task cycle, e.g. drifter=3 "
+                             "(ppo only: the MARL agents train beside a learned human)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def parse_partner_weights(text: str) -> dict[str, int]:
+    """``"drifter=3,follower=2"`` -> ``{"drifter": 3, "follower": 2}``."""
+    out = {}
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        model, eq, n = item.partition("=")
+        if not eq or not n.strip().isdigit() or int(n) < 1:
+            raise argparse.ArgumentTypeError(f"{item!r} is not MODEL=N with N an integer >= 1 (e.g. drifter=3)")
+        out[model.strip()] = int(n)
+    return out
 
 
 def config_from_args(args) -> TrainConfig:
@@ -135,7 +165,7 @@ def config_from_args(args) -> TrainConfig:
                        total_steps=args.steps, num_envs=args.envs, workers=args.workers, seed=args.seed,
                        critic=args.critic, rollout_steps=args.rollout_steps,
                        checkpoint_every=args.checkpoint_every, anchors=args.anchors,
-                       init_log_std=args.init_log_std)
+                       init_log_std=args.init_log_std, partner_weights=dict(args.partner_weights))
 
 
 def run(args) -> int:

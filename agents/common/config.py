@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from hrc_bench.errors import UnknownNameError
 
@@ -53,6 +53,8 @@ class TrainConfig:
     accept_ratio: float = 0.5                 #: HATRPO: accept if improvement ≥ accept_ratio × expected
     reward_terms: tuple[str, ...] = ("progress", "tilt", "drop")  #: PCGrad's conflicting objectives
     anchors: str = "oracle"                   #: anchor provider of the default env factory
+    partner_weights: dict = field(default_factory=dict)  #: train-partner model -> times each of its partners
+    #: appears in the task cycle (absent: 1); over-samples hard partners. Needs a scripted partner (ppo).
     seed: int = 0                             #: seeds torch, numpy and the sub-envs
     checkpoint_every: int = 10                #: iterations between checkpoints
     device: str = "cpu"                       #: torch device
@@ -64,6 +66,13 @@ class TrainConfig:
             raise UnknownNameError("lr schedule", self.lr_schedule, ("cosine", "constant"))
         for name in ("scenarios", "learners", "hidden", "reward_terms"):
             setattr(self, name, tuple(getattr(self, name)))
+        self.partner_weights = dict(self.partner_weights)
+        for model, w in self.partner_weights.items():
+            if not isinstance(w, int) or isinstance(w, bool) or w < 1:
+                raise ValueError(f"partner_weights[{model!r}] must be an integer >= 1, got {w!r}")
+        if self.partner_weights and "human" in self.learners:
+            raise ValueError("partner_weights need a scripted partner, but the human learns "
+                             f"(learners {self.learners}); only the single-agent ppo trains with partner models")
 
     @property
     def batch_size(self) -> int:

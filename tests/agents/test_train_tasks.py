@@ -68,3 +68,42 @@ def test_real_sub_env_changes_scenario_between_episodes():
         seen.append((d["scenario_id"], d["partner"]["id"]))
     env.close()
     assert seen == [(SCENARIOS[1], "drifter-train-0"), (SCENARIOS[3], "drifter-train-0")]
+
+
+def test_partner_weights_repeat_a_models_partners_spread_out():
+    partners = PARTNERS + [{"id": f"d{j}", "model": "drifter", "params": {}} for j in range(2)]
+    listed = [p["id"] for p in cli_train.weighted_partners(partners, {"drifter": 3})]
+    assert listed == ["p0", "p1", "p2", "d0", "d1", "d0", "d1", "d0", "d1"]
+    assert cli_train.weighted_partners(partners, None) == partners
+    tasks = cli_train.training_tasks(("A", "B"), partners, ("g1",), {"drifter": 3})
+    assert len(tasks) == 2 * 9 and sum(p["model"] == "drifter" for _, p in tasks) == 2 * 6
+    with pytest.raises(Exception, match="drifter.*follower|follower.*drifter") as err:
+        cli_train.weighted_partners(partners, {"drifterr": 2})
+    assert "drifterr" in str(err.value)
+
+
+def test_partner_weights_are_validated_and_recorded():
+    cfg = TrainConfig(learners=("g1",), partner_weights={"drifter": 2})
+    assert TrainConfig.from_dict(cfg.to_dict()).partner_weights == {"drifter": 2}
+    assert TrainConfig.from_dict({k: v for k, v in cfg.to_dict().items() if k != "partner_weights"}).partner_weights == {}
+    with pytest.raises(ValueError, match="integer >= 1"):
+        TrainConfig(learners=("g1",), partner_weights={"drifter": 0})
+    with pytest.raises(ValueError, match="human learns"):
+        TrainConfig(learners=("g1", "human"), partner_weights={"drifter": 2})
+    assert cli_train.parse_partner_weights("drifter=3, follower=2") == {"drifter": 3, "follower": 2}
+    import argparse
+    for bad in ("drifter", "drifter=x", "drifter=0"):
+        with pytest.raises(argparse.ArgumentTypeError, match="MODEL=N"):
+            cli_train.parse_partner_weights(bad)
+
+
+def test_default_env_fns_oversample_the_weighted_model(monkeypatch):
+    monkeypatch.setattr(cli_train, "make_env",
+                        lambda scenario, partner, anchors, learners: FakeParallelEnv(learners, scenario=scenario))
+    env = cli_train.default_env_fns(TrainConfig(num_envs=1, learners=("g1",), partner_weights={"drifter": 4}))[0]()
+    models = []
+    for _ in range(len(env.tasks)):
+        env.reset(seed=0)
+        models.append(env.tasks[env.task][1]["model"])
+    assert len(env.tasks) == 9 * (21 + 3 * 3)        # 7 models × 3 partners, drifters listed 4 times
+    assert models.count("drifter") == 9 * 12 and models.count("follower") == 9 * 3
