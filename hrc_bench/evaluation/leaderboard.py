@@ -264,6 +264,12 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["## Warning: records evaluated on different episodes", "",
                   "These rows are not directly comparable (different manifest digests):", ""]
         parts += [f"- {esc(m)}" for m in mism] + [""]
+    eng = engine_warnings([r for _, r in rep.records])
+    if eng:
+        parts += ["## Warning: records made with different engine code", "",
+                  "These rows ran different simulation, control, task or partner code (`package.engine_digest`; "
+                  "re-evaluate the older rows to compare them):", ""]
+        parts += [f"- {esc(m)}" for m in eng] + [""]
     if rep.bad:
         parts += ["## Invalid records (not shown above)", ""] + [f"- `{esc(p)}`: {esc(r)}" for p, r in rep.bad] + [""]
     return "\n".join(parts)
@@ -299,6 +305,10 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     if mism:
         body += ["<h2>Warning: records evaluated on different episodes</h2><ul>"] + [
             f"<li>{esc(m)}</li>" for m in mism] + ["</ul>"]
+    eng = engine_warnings([r for _, r in rep.records])
+    if eng:
+        body += ["<h2>Warning: records made with different engine code</h2><ul>"] + [
+            f"<li>{esc(m)}</li>" for m in eng] + ["</ul>"]
     if rep.bad:
         body += ["<h2>Invalid records</h2><ul>"] + [f"<li><code>{esc(p)}</code>: {esc(r)}</li>" for p, r in rep.bad] + ["</ul>"]
     style = ("body{font-family:sans-serif;margin:2em;max-width:80em}table{border-collapse:collapse;margin:1em 0}"
@@ -392,6 +402,26 @@ def manifest_mismatches(recs: list[dict]) -> list[tuple[str, dict[str, list[str]
             digest = hashlib.sha256(json.dumps(sorted(eps)).encode()).hexdigest()
             by_sid.setdefault(sid, {}).setdefault(digest, []).append(r["agent"]["id"] + f" ({r['anchors']})")
     return [(sid, d) for sid, d in sorted(by_sid.items()) if len(d) > 1]
+
+
+def engine_groups(recs: list[dict]) -> dict[str, list[str]]:
+    """``{engine digest: [agent (anchors) …]}`` over the records; ``"not recorded"`` for records made before
+    records carried ``package.engine_digest``. Rows are comparable only within one digest: another digest
+    means the simulation, controller, task or partner code that produced it was different."""
+    out: dict[str, list[str]] = {}
+    for r in recs:
+        label = r["agent"]["id"] + f" ({r['anchors']})"
+        out.setdefault((r.get("package") or {}).get("engine_digest") or "not recorded", []).append(label)
+    return {k: sorted(set(v)) for k, v in out.items()}
+
+
+def engine_warnings(recs: list[dict]) -> list[str]:
+    """One line per engine digest when the records carry more than one (else none)."""
+    groups = engine_groups(recs)
+    known = [k for k in groups if k != "not recorded"]
+    if len(known) <= 1:
+        return []
+    return [f"engine {k[:12]}: {', '.join(v)}" for k, v in sorted(groups.items())]
 
 
 def _mismatch_lines(recs: list[dict]) -> list[str]:

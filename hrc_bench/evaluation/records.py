@@ -38,6 +38,47 @@ def git_commit() -> tuple[str, bool | None]:
         return "unknown", None
 
 
+#: the code that decides what happens in an episode, given the manifest: simulation, control, task,
+#: partners and anchors. ``engine_digest`` hashes it; records with different digests ran different engines.
+ENGINE_PARTS = ("hrc_bench/cognition", "hrc_bench/control", "hrc_bench/env", "hrc_bench/humans",
+                "hrc_bench/task", "hrc_bench/world", "hrc_bench/geometry.py", "hrc_bench/scenario.py")
+
+
+def is_engine_file(path: str) -> bool:
+    """Whether ``path`` (``hrc_bench/...``, forward slashes) is a Python file of ``ENGINE_PARTS``."""
+    return path.endswith(".py") and any(path == p or path.startswith(p + "/") for p in ENGINE_PARTS)
+
+
+def engine_digest(sources) -> str:
+    """SHA-256 over ``(path, bytes)`` pairs of the engine's files (those with :func:`is_engine_file`), in
+    path order; the same source tree gives the same digest whether read from the installed package or from
+    a git commit (``scripts/backfill_engine_digest.py``)."""
+    import hashlib
+    h = hashlib.sha256()
+    for path, data in sorted((p, d) for p, d in sources if is_engine_file(p)):
+        h.update(path.encode() + b"\0" + hashlib.sha256(data).digest())
+    return h.hexdigest()
+
+
+def engine_digest_at(commit: str, repo: str | Path = ".") -> str:
+    """:func:`engine_digest` of the engine files as committed in ``commit`` of the git checkout ``repo``."""
+    def git(*args) -> bytes:
+        return subprocess.run(["git", *args], cwd=repo, capture_output=True, check=True, timeout=60).stdout
+    paths = [p for p in git("ls-tree", "-r", "--name-only", commit, "--", "hrc_bench").decode().splitlines()
+             if is_engine_file(p)]
+    if not paths:
+        raise ResultFileError(f"commit {commit} of {repo} has no hrc_bench engine files")
+    return engine_digest((p, git("show", f"{commit}:{p}")) for p in paths)
+
+
+@functools.lru_cache(maxsize=1)
+def installed_engine_digest() -> str:
+    """:func:`engine_digest` of the hrc_bench package this process imports."""
+    root = Path(__file__).resolve().parents[1]
+    files = [(f"hrc_bench/{f.relative_to(root).as_posix()}", f) for f in root.rglob("*.py")]
+    return engine_digest((rel, f.read_bytes()) for rel, f in files if is_engine_file(rel))
+
+
 def package_version() -> str:
     try:
         return md.version("hrc-bench")
@@ -123,7 +164,8 @@ def build_record(cfg, manifest, episodes: list[dict], agent: dict) -> dict:
         "agent": agent,
         "anchors": cfg.anchors,
         "split": cfg.split,
-        "package": {"name": "hrc-bench", "version": package_version(), "git_commit": commit, "git_dirty": dirty},
+        "package": {"name": "hrc-bench", "version": package_version(), "git_commit": commit, "git_dirty": dirty,
+                    "engine_digest": installed_engine_digest()},
         "versions": {k: str(v) for k, v in versions.items()},
         "config": cfg.to_dict(),
         "manifest": {"digest": manifest_digest(manifest), "per_scenario": per_scenario_digest,

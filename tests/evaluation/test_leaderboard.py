@@ -147,3 +147,24 @@ def test_sr_by_partner_model_shows_where_an_agent_fails(tmp_path):
         assert happo.startswith("0.0 [" if m == "noisy" else "100.0 [")
     assert int(rows["hesitant"].split("|")[2]) == sum(1 for s in build_manifest("S11,S21", "test", 12, partners=PARTNERS)
                                                       if s.partner_id.startswith("hesitant-"))
+
+
+def test_records_from_different_engine_code_are_flagged(tmp_path, capsys):
+    a, b = make_record("robot-script-v0", {"S11": 60}, n=20), make_record("happo-v0", {"S11": 70}, n=20)
+    assert a["package"]["engine_digest"] == records.installed_engine_digest()
+    write(tmp_path, "a.json", a)
+    write(tmp_path, "b.json", b)
+    old = make_record("ppo-v0", {"S11": 65}, n=20)
+    del old["package"]["engine_digest"]                        # a record from before digests: not judged
+    write(tmp_path, "old.json", old)
+    assert "different engine code" not in leaderboard.render(tmp_path).readme.read_text()
+    b["package"]["engine_digest"] = "0" * 64
+    write(tmp_path, "b.json", b)
+    rep = leaderboard.render(tmp_path)
+    md = rep.readme.read_text()
+    warning = md.split("records made with different engine code")[1]
+    assert "engine 000000000000: happo-v0 (oracle)" in warning and "robot-script-v0 (oracle)" in warning
+    assert "different engine code" in rep.html.read_text()
+    from hrc_bench import cli
+    assert cli.main(["leaderboard", "--dir", str(tmp_path)]) == 0
+    assert "different engine code: engine 000000000000: happo-v0" in capsys.readouterr().err
