@@ -131,8 +131,9 @@ EPISODE_KEYS = ("index", "scenario_id", "episode", "partner_id", "seed", "agent_
                 "final_yaw_error_deg", "steps", "wall_s", "decision_ms_mean", "decision_ms_max")
 
 
-def build_record(cfg, manifest, episodes: list[dict], agent: dict) -> dict:
-    """The result record of a run from its config, manifest, logged episodes and agent block."""
+def build_record(cfg, manifest, episodes: list[dict], agent: dict, git: tuple[str, bool | None] | None = None) -> dict:
+    """The result record of a run from its config, manifest, logged episodes and agent block. ``git`` is
+    ``(commit, dirty)`` of the checkout when the run started (default: now, :func:`git_commit`)."""
     from hrc_bench.evaluation import stats
     from hrc_bench.evaluation.manifest import manifest_digest
 
@@ -150,7 +151,7 @@ def build_record(cfg, manifest, episodes: list[dict], agent: dict) -> dict:
     for d in describes.values():
         versions.update(d.get("versions") or {})
     versions.setdefault("hrc_bench", package_version())
-    commit, dirty = git_commit()
+    commit, dirty = git if git is not None else git_commit()
     per_scenario_digest = {sid: manifest_digest([s for s in manifest if s.scenario_id == sid]) for sid in scen_ids}
     eps = []
     for e in sorted(episodes, key=lambda e: e["index"]):

@@ -287,6 +287,7 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     manifest = build_manifest(cfg.scenarios, cfg.split, cfg.episodes, cfg.base_seed, partners=partners)
     digest = manifest_digest(manifest)
     agent_info = records.agent_info(cfg, agent)
+    source = records.git_commit()   # the code this process imported; edits made while it runs are not in it
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -342,7 +343,7 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
 
     entries = log.read()
     episodes = [entries[s.index] for s in manifest if s.index in entries]
-    record = records.build_record(cfg, manifest, episodes, agent_info)
+    record = records.build_record(cfg, manifest, episodes, agent_info, git=source)
     records.validate(record)
     path = out / "result.json"
     atomic_write_json(path, record)

@@ -150,3 +150,19 @@ def test_shipped_checkpoint_is_the_default_and_is_recorded(tmp_path, monkeypatch
     agent = evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False).record["agent"]
     assert agent["checkpoint"] is None and agent["config"]["untrained"]
     assert "untrained" in capsys.readouterr().err
+
+
+def test_record_names_the_checkout_of_the_run_start_and_its_engine(tmp_path, monkeypatch):
+    from hrc_bench.evaluation import records
+    tree = {"state": ("a" * 40, False)}
+    monkeypatch.setattr(records, "git_commit", lambda: tree["state"])
+    fake = FakeEnvFactory()
+
+    def factory(*args, **kwargs):                  # the tree is edited while the episodes run
+        tree["state"] = ("b" * 40, True)
+        return fake(*args, **kwargs)
+
+    cfg = EvalConfig(agent="_eval_fakes:ZeroAgent", scenarios="S11", episodes=2, workers=0, out=str(tmp_path / "g"))
+    pkg = evaluate(cfg, env_factory=factory, partners=PARTNERS, progress=False).record["package"]
+    assert (pkg["git_commit"], pkg["git_dirty"]) == ("a" * 40, False)
+    assert pkg["engine_digest"] == records.installed_engine_digest()
