@@ -2,6 +2,7 @@
 
     python scripts/probe_drifters.py                        # the 27 test-drifter episodes of the protocol
     python scripts/probe_drifters.py --models all --gains 1 --no-baseline  # all 180 protocol episodes
+    python scripts/probe_drifters.py --slope ppo=agents/checkpoints/ppo-s0.pt  # a policy's lateral gain
 
 It plays the standard protocol's episodes (same manifest, seeds and start perturbations as
 ``hrc-bench evaluate``, filtered to the partner models asked for) with robot-script (a = 0) and with
@@ -70,6 +71,27 @@ def play(agent_ref: str, specs: list, label: str, checkpoint: str | None = None)
     return out
 
 
+def lateral_slope(agent_ref: str, checkpoint: str | None, shifts=(-0.3, -0.15, 0.0, 0.15, 0.3)) -> list[float]:
+    """The G1's deterministic a_vy when every anchor of one real S11 observation (after 2 s at a = 0, the
+    default partner) is shifted sideways by each of ``shifts`` [m]; lateral-hold's slope is gain / 0.2 m."""
+    import gymnasium as gym
+
+    from hrc_bench.evaluation.episode import load_agent
+    env = gym.make("HRC-S11-v0")
+    obs, _ = env.reset(seed=1)
+    for _ in range(4):
+        obs, *_ = env.step(np.zeros(11, np.float32))
+    env.close()
+    agent = load_agent(agent_ref, checkpoint)
+    agent.reset(0)
+    out = []
+    for dy in shifts:
+        o = obs.copy()
+        o[SLICES["anchors"]][1::2] += dy
+        out.append(float(agent.act({"g1": o})["g1"][1]))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--models", default="drifter", help="comma list of partner models, or 'all' (default: drifter)")
@@ -77,7 +99,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--split", default="test", choices=("test", "train"))
     ap.add_argument("--gains", default="0.5,1,3", help="comma list of lateral-hold gains (default: 0.5,1,3)")
     ap.add_argument("--no-baseline", action="store_true", help="skip the robot-script row")
+    ap.add_argument("--slope", nargs="+", metavar="AGENT[=CHECKPOINT]",
+                    help="instead: print each agent's a_vy against a sideways shift of the anchors")
     args = ap.parse_args(argv)
+    if args.slope:
+        shifts = (-0.3, -0.15, 0.0, 0.15, 0.3)
+        print("| agent | checkpoint | " + " | ".join(f"a_vy at {d:+.2f} m" for d in shifts) + " | slope (1/m) |")
+        print("|---|---|" + "---|" * (len(shifts) + 1))
+        for item in args.slope:
+            ref, _, ckpt = item.partition("=")
+            a = lateral_slope(ref, ckpt or None, shifts)
+            slope = float(np.polyfit(shifts, a, 1)[0])
+            print(f"| {ref} | {ckpt or '—'} | " + " | ".join(f"{x:+.3f}" for x in a) + f" | {slope:+.3f} |")
+        return 0
     manifest = build_manifest(args.scenarios, split=args.split)
     models = None if args.models == "all" else set(args.models.split(","))
     specs = [s for s in manifest if models is None or s.partner["model"] in models]
