@@ -192,9 +192,12 @@ def _tables(recs: list[dict]) -> dict:
         if len(ps) < 2:
             continue
         common = sorted(set.intersection(*(set(v) for v in ps.values())))
-        m = np.array([[ps[k][s] for s in common] for k in ps])
+        seeds = sorted(ps, key=str)
+        m = np.array([[ps[k][s] for s in common] for k in seeds])
         v, lo, hi = stats.iqm_stratified_ci(m)
-        iqm_rows.append([esc(a), str(len(ps)), str(len(common)), f"{100 * v:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"])
+        per_seed = " · ".join(f"s{k} {100 * float(np.mean(row)):.1f}" for k, row in zip(seeds, m))
+        iqm_rows.append([esc(a), str(len(ps)), str(len(common)), f"{100 * v:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]",
+                         esc(per_seed)])
 
     # Table IV: ablations (anchors != oracle) next to the same agents' oracle rows.
     abl = _groups([r for r in recs if r["anchors"] != "oracle"])
@@ -222,6 +225,9 @@ def _tables(recs: list[dict]) -> dict:
             "partners": partner_rows, "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
 
 
+IQM_HEAD = ["Agent", "Seeds", "Scenarios", "IQM SR", "Per seed (SR %)"]
+
+
 def _md_table(head: list[str], rows: list[list[str]]) -> str:
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     out += ["| " + " | ".join(r) + " |" for r in rows]
@@ -247,7 +253,8 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
                   _md_table(["Partner model", "Episodes"] + t["heads"], t["partners"]), ""]
     if t["iqm"]:
         parts += ["## IQM over training seeds (SR %, stratified bootstrap 95 % interval)", "",
-                  _md_table(["Agent", "Seeds", "Scenarios", "IQM SR"], t["iqm"]), ""]
+                  _md_table(IQM_HEAD, t["iqm"]), "",
+                  "Per seed: the seed's SR averaged over the common scenarios.", ""]
     if t["abl"]:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         parts += ["## Ablations — layout of the paper's Table IV", "",
@@ -295,7 +302,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
                  "<h2>Success rate by partner model</h2>",
                  _html_table(["Partner model", "Episodes"] + t["heads"], t["partners"])]
     if t["iqm"]:
-        body += ["<h2>IQM over training seeds</h2>", _html_table(["Agent", "Seeds", "Scenarios", "IQM SR"], t["iqm"])]
+        body += ["<h2>IQM over training seeds</h2>", _html_table(IQM_HEAD, t["iqm"])]
     if t["abl"]:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         body += ["<h2>Ablations (Table IV layout)</h2>", _html_table(["Variant", "Agent", "Anchors"] + sub, t["abl"])]

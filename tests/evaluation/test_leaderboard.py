@@ -110,6 +110,7 @@ def test_iqm_over_training_seeds(tmp_path):
         write(tmp_path, f"happo-{seed}.json", make_record("happo-v0", {"S11": s[0], "S21": s[1]}, n=20, train_seed=seed))
     md = leaderboard.render(tmp_path).readme.read_text()
     assert "| happo-v0 | 3 | 2 |" in md and "happo-v0 (3 seeds)" in md
+    assert X
 
 
 def test_cli_leaderboard(tmp_path):
