@@ -110,7 +110,7 @@ def test_iqm_over_training_seeds(tmp_path):
         write(tmp_path, f"happo-{seed}.json", make_record("happo-v0", {"S11": s[0], "S21": s[1]}, n=20, train_seed=seed))
     md = leaderboard.render(tmp_path).readme.read_text()
     assert "| happo-v0 | 3 | 2 |" in md and "happo-v0 (3 seeds)" in md
-    assert X
+    assert "| s0 75.0 · s1 80.0 · s2 80.0 |" in md      # each seed's SR over its two scenarios (72 % of 20 → 14)
 
 
 def test_cli_leaderboard(tmp_path):
