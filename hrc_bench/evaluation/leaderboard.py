@@ -392,6 +392,11 @@ def render_plots(t: dict, folder: Path) -> list[str]:
     return written
 
 
+def _row_label(r: dict) -> str:
+    """How a warning names a record: ``agent-id (anchors)``."""
+    return r["agent"]["id"] + f" ({r['anchors']})"
+
+
 def manifest_mismatches(recs: list[dict]) -> list[tuple[str, dict[str, list[str]]]]:
     """Scenarios whose records were not evaluated on the same episodes: ``[(scenario, {digest: [agent ids]})]``.
 
@@ -407,7 +412,7 @@ def manifest_mismatches(recs: list[dict]) -> list[tuple[str, dict[str, list[str]
                 [e["episode"], e["partner_id"], e["seed"], [round(float(v), 9) for v in e["start_perturbation"]]])
         for sid, eps in per.items():
             digest = hashlib.sha256(json.dumps(sorted(eps)).encode()).hexdigest()
-            by_sid.setdefault(sid, {}).setdefault(digest, []).append(r["agent"]["id"] + f" ({r['anchors']})")
+            by_sid.setdefault(sid, {}).setdefault(digest, []).append(_row_label(r))
     return [(sid, d) for sid, d in sorted(by_sid.items()) if len(d) > 1]
 
 
@@ -417,8 +422,7 @@ def engine_groups(recs: list[dict]) -> dict[str, list[str]]:
     means the simulation, controller, task or partner code that produced it was different."""
     out: dict[str, list[str]] = {}
     for r in recs:
-        label = r["agent"]["id"] + f" ({r['anchors']})"
-        out.setdefault((r.get("package") or {}).get("engine_digest") or "not recorded", []).append(label)
+        out.setdefault((r.get("package") or {}).get("engine_digest") or "not recorded", []).append(_row_label(r))
     return {k: sorted(set(v)) for k, v in out.items()}
 
 
