@@ -6,7 +6,8 @@ Outputs, all regenerated from the records (never edited by hand):
   its Wilson 95 % interval, an overall row, and the Arch. gain Δ column = mean SR of the learned agents ÷
   robot-script SR − 1), the Γ and α̇ tables in the same layout, the IQM over training seeds where an agent
   has several, the Table IV ablation layout (records whose anchors are not ``oracle``, next to the same
-  agents' oracle rows), and the list of invalid records with path and reason.
+  agents' oracle rows), one row per record (its SR, Γ, failure causes, git commit and engine digest: where
+  each pooled figure comes from), and the list of invalid records with path and reason.
 - ``leaderboard/index.html`` with ``leaderboard/plots/*.png`` (SR by category with interval error bars,
   Γ and α̇ by scenario).
 
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -226,6 +228,35 @@ def _tables(recs: list[dict]) -> dict:
 
 
 IQM_HEAD = ["Agent", "Seeds", "Scenarios", "IQM SR", "Per seed (SR %)"]
+RECORDS_HEAD = ["Record", "Agent", "Train seed", "Anchors", "Episodes", "SR", "Γ (s)",
+                "Failures: timeout / collision / balance / other", "Commit", "Engine"]
+
+
+def record_rows(records: list[tuple[str, dict]]) -> list[list[str]]:
+    """One row per record, the provenance of every pooled figure: ``records`` is ``[(path, record)]``. A record
+    that a newer one of the same agent, anchors and training seed replaces is marked ``(superseded)``.
+
+    Failures split by cause (``other`` = errors and any cause that is not one of the three); the commit is
+    the short ``package.git_commit`` (``*`` when the checkout was dirty), the engine the short
+    ``package.engine_digest``."""
+    used = {id(r) for r in _dedupe([r for _, r in records])}
+
+    def order(pr):
+        a = pr[1]["agent"]
+        return (not a["id"].startswith(SCRIPT_PREFIX), a["id"], pr[1]["anchors"], str(a.get("train_seed")),
+                id(pr[1]) not in used)
+
+    rows = []
+    for path, r in sorted(records, key=order):
+        o, pkg, seed = r["aggregates"]["overall"], r.get("package") or {}, r["agent"].get("train_seed")
+        f = dict(o["failures"])
+        causes = [f.pop(k, 0) for k in ("timeout", "collision", "balance")] + [sum(f.values())]
+        commit = (pkg.get("git_commit") or "--")[:8] + ("*" if pkg.get("git_dirty") else "")
+        rows.append([f"`{esc(path)}`" + ("" if id(r) in used else " (superseded)"), esc(r["agent"]["id"]),
+                     "--" if seed is None else esc(seed), esc(r["anchors"]), str(o["n"]), _sr_cell(o),
+                     _ms_cell(o["gamma_mean"], o["gamma_std"]), " / ".join(map(str, causes)), esc(commit),
+                     esc((pkg.get("engine_digest") or "--")[:12])])
+    return rows
 
 
 def _md_table(head: list[str], rows: list[list[str]]) -> str:
@@ -259,6 +290,10 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         parts += ["## Ablations — layout of the paper's Table IV", "",
                   _md_table(["Variant", "Agent", "Anchors"] + sub, t["abl"]), ""]
+    if rep.records:
+        parts += ["## Records", "", "Every valid record, one row each: the tables above pool an agent's training "
+                  "seeds, and a newer record of the same agent, anchors and seed replaces an older one.", "",
+                  _md_table(RECORDS_HEAD, record_rows(rep.records)), ""]
     if plots:
         parts += ["## Plots", ""] + [f"![{esc(p)}]({esc(p)})" for p in plots] + [""]
     with_errors = [(p, r) for p, r in rep.records if r["aggregates"]["overall"]["n_error"]]
@@ -306,6 +341,9 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     if t["abl"]:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         body += ["<h2>Ablations (Table IV layout)</h2>", _html_table(["Variant", "Agent", "Anchors"] + sub, t["abl"])]
+    if rep.records:
+        code = [[re.sub(r"`([^`]*)`", r"<code>\1</code>", c) for c in row] for row in record_rows(rep.records)]
+        body += ["<h2>Records</h2>", _html_table(RECORDS_HEAD, code)]
     if plots:
         body += ["<h2>Plots</h2><div class='plots'>"] + [f"<img src='{esc(p)}' alt='{esc(p)}'>" for p in plots] + ["</div>"]
     mism = _mismatch_lines([r for _, r in rep.records])

@@ -137,7 +137,7 @@ def test_sr_by_partner_model_shows_where_an_agent_fails(tmp_path):
     write(tmp_path, "a.json", make_record("robot-script-v0", {"S11": 0, "S21": 0}, n=12, fails_with="hesitant"))
     write(tmp_path, "b.json", make_record("happo-v0", {"S11": 0, "S21": 0}, n=12, fails_with="noisy"))
     md = leaderboard.render(tmp_path).readme.read_text()
-    section = md[md.index("## Success rate by partner model"):]
+    section = md[md.index("## Success rate by partner model"):].split("\n## ")[0]
     rows = {line.split(" | ")[0].strip("| "): line for line in section.splitlines()[3:] if line.startswith("| ")}
     models = {p["model"] for p in PARTNERS}
     assert set(rows) == models
@@ -169,3 +169,23 @@ def test_records_from_different_engine_code_are_flagged(tmp_path, capsys):
     from hrc_bench import cli
     assert cli.main(["leaderboard", "--dir", str(tmp_path)]) == 0
     assert "different engine code: engine 000000000000: happo-v0" in capsys.readouterr().err
+
+
+def test_records_table_lists_each_record_with_its_provenance(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60}, n=20))
+    old = make_record("happo-v0", {"S11": 50}, n=20, train_seed=0)
+    old["created"] = "2000-01-01T00:00:00+00:00"
+    write(tmp_path, "happo-old.json", old)
+    new = make_record("happo-v0", {"S11": 70}, n=20, train_seed=0)
+    new["package"]["git_commit"], new["package"]["git_dirty"] = "abcdef01" * 5, True
+    write(tmp_path, "happo-new.json", new)
+    rep = leaderboard.render(tmp_path)
+    section = rep.readme.read_text().split("## Records")[1].split("\n## ")[0]
+    rows = [line for line in section.splitlines() if line.startswith("| `")]
+    assert [r.split(" | ")[0] for r in rows] == ["| `results/script.json`", "| `results/happo-new.json`",
+                                                 "| `results/happo-old.json` (superseded)"]
+    cells = [c.strip() for c in rows[1].strip("|").split("|")]
+    assert cells[1:6] == ["happo-v0", "0", "oracle", "20", "70.0 [48.1, 85.5]"]
+    assert cells[7] == "6 / 0 / 0 / 0" and cells[8] == "abcdef01*"
+    assert cells[9] == new["package"]["engine_digest"][:12]
+    assert "<h2>Records</h2>" in rep.html.read_text() and "<code>results/happo-old.json</code> (superseded)" in rep.html.read_text()
