@@ -232,18 +232,19 @@ RECORDS_HEAD = ["Record", "Agent", "Train seed", "Anchors", "Episodes", "SR", "�
                 "Failures: timeout / collision / balance / other", "Commit", "Engine"]
 
 
-def record_rows(records: list[tuple[str, dict]]) -> list[list[str]]:
-    """One row per record, the provenance of every pooled figure: ``records`` is ``[(path, record)]``. A record
-    that a newer one of the same agent, anchors and training seed replaces is marked ``(superseded)``.
+def record_rows(records: list[tuple[str, dict]], kept: list[dict]) -> list[list[str]]:
+    """One row per record, the provenance of every pooled figure: ``records`` is ``[(path, record)]``, ``kept``
+    the records the tables use (:func:`_dedupe`); any other is marked ``(superseded)``: a newer one of the same
+    agent, anchors and training seed replaces it.
 
     Failures split by cause (``other`` = errors and any cause that is not one of the three); the commit is
     the short ``package.git_commit`` (``*`` when the checkout was dirty), the engine the short
     ``package.engine_digest``."""
-    used = {id(r) for r in _dedupe([r for _, r in records])}
+    used = {id(r) for r in kept}
 
     def order(pr):
-        a = pr[1]["agent"]
-        return (not a["id"].startswith(SCRIPT_PREFIX), a["id"], pr[1]["anchors"], str(a.get("train_seed")),
+        a, seed = pr[1]["agent"], pr[1]["agent"].get("train_seed")
+        return (not a["id"].startswith(SCRIPT_PREFIX), a["id"], pr[1]["anchors"], seed is not None, seed or 0,
                 id(pr[1]) not in used)
 
     rows = []
@@ -290,10 +291,10 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         parts += ["## Ablations — layout of the paper's Table IV", "",
                   _md_table(["Variant", "Agent", "Anchors"] + sub, t["abl"]), ""]
-    if rep.records:
+    if t["records"]:
         parts += ["## Records", "", "Every valid record, one row each: the tables above pool an agent's training "
                   "seeds, and a newer record of the same agent, anchors and seed replaces an older one.", "",
-                  _md_table(RECORDS_HEAD, record_rows(rep.records)), ""]
+                  _md_table(RECORDS_HEAD, t["records"]), ""]
     if plots:
         parts += ["## Plots", ""] + [f"![{esc(p)}]({esc(p)})" for p in plots] + [""]
     with_errors = [(p, r) for p, r in rep.records if r["aggregates"]["overall"]["n_error"]]
@@ -341,8 +342,8 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     if t["abl"]:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         body += ["<h2>Ablations (Table IV layout)</h2>", _html_table(["Variant", "Agent", "Anchors"] + sub, t["abl"])]
-    if rep.records:
-        code = [[re.sub(r"`([^`]*)`", r"<code>\1</code>", c) for c in row] for row in record_rows(rep.records)]
+    if t["records"]:
+        code = [[re.sub(r"`([^`]*)`", r"<code>\1</code>", c) for c in row] for row in t["records"]]
         body += ["<h2>Records</h2>", _html_table(RECORDS_HEAD, code)]
     if plots:
         body += ["<h2>Plots</h2><div class='plots'>"] + [f"<img src='{esc(p)}' alt='{esc(p)}'>" for p in plots] + ["</div>"]
@@ -487,6 +488,7 @@ def render(folder: str | Path = "leaderboard") -> Report:
     rep = collect(folder)
     recs = _dedupe([r for _, r in rep.records])
     t = _tables(recs)
+    t["records"] = record_rows(rep.records, kept=recs)
     plots = render_plots(t, folder)
     rep.readme, rep.html = folder / "README.md", folder / "index.html"
     atomic_write_text(rep.readme, render_markdown(t, rep, plots))
