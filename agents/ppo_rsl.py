@@ -13,6 +13,11 @@ head, 1 value head) and sets a cosine learning rate before each update (rsl-rl k
 "adaptive"). What stays rsl-rl's own and differs from our other learners: one Adam for actor + critic;
 a clipped value loss; no value normalisation; timeouts bootstrapped with V(s_t) (not V of the final
 observation); advantages standardised over the whole batch.
+
+Supported rsl-rl-lib: 5.5 – 6.x (both tested, see docs/INSTALL.md). The one difference that reaches this
+file is what ``PPO.update()`` returns: a loss dict whose ``"entropy"`` is the mean entropy H in 5.x, a
+``(losses, stats)`` pair whose ``"entropy"`` is the entropy *loss* −H in 6.x; :func:`mean_losses` maps
+both to the 5.x form.
 """
 from __future__ import annotations
 
@@ -20,6 +25,7 @@ import contextlib
 import io
 import json
 import math
+from importlib.metadata import version
 from pathlib import Path
 
 import torch
@@ -35,6 +41,16 @@ from hrc_bench_agents.common.trainer import (TrainResult, atomic_save, make_chec
                                              seed_everything, set_rng_state)
 
 NAME = "ppo"
+RSL_RL_MAJOR = int(version("rsl-rl-lib").split(".")[0])
+
+
+def mean_losses(update_result) -> dict[str, float]:
+    """``PPO.update()``'s result → ``{"value", "surrogate", "entropy" (mean H, nats), ...}`` for 5.x and 6.x."""
+    if isinstance(update_result, tuple):          # 6.x: (loss_dict, stats_dict), entropy reported as −H
+        losses = dict(update_result[0])
+        losses["entropy"] = -losses["entropy"]
+        return losses
+    return dict(update_result)                    # 5.x: loss_dict, entropy reported as H
 
 
 class RslVecEnv(VecEnv):
@@ -94,7 +110,7 @@ class SpecPPO(PPO):
         losses = super().update()
         self.iteration += 1
         if self.after_update is not None:
-            self.after_update(losses)
+            self.after_update(mean_losses(losses))
         return losses
 
 

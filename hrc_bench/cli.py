@@ -60,12 +60,13 @@ def _leaderboard_args(p: argparse.ArgumentParser) -> None:
 
 
 def _leaderboard(a: argparse.Namespace) -> int:
-    from hrc_bench.evaluation.leaderboard import engine_warnings, render
+    from hrc_bench.evaluation.leaderboard import board_warnings, render
 
     rep = render(a.dir)
     print(f"{len(rep.records)} record(s) rendered → {rep.readme} and {rep.html}")
-    for line in engine_warnings([r for _, r in rep.records]):
-        print(f"warning: records made with different engine code: {line}", file=sys.stderr)
+    for w in board_warnings([r for _, r in rep.records]):
+        for line in w.lines:
+            print(f"warning: {w.title}: {line}", file=sys.stderr)
     for path, reason in rep.bad:
         print(f"invalid record {path}: {reason}", file=sys.stderr)
     return 1 if (rep.bad and a.strict) else 0

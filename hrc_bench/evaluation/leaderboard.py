@@ -302,17 +302,8 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["Records with episodes that ended in an error (counted as failures):", ""]
         parts += [f"- `{esc(p)}`: {r['aggregates']['overall']['n_error']} of {r['aggregates']['overall']['n']}"
                   for p, r in with_errors] + [""]
-    mism = _mismatch_lines([r for _, r in rep.records])
-    if mism:
-        parts += ["## Warning: records evaluated on different episodes", "",
-                  "These rows are not directly comparable (different manifest digests):", ""]
-        parts += [f"- {esc(m)}" for m in mism] + [""]
-    eng = engine_warnings([r for _, r in rep.records])
-    if eng:
-        parts += ["## Warning: records made with different engine code", "",
-                  "These rows ran different simulation, control, task or partner code (`package.engine_digest`; "
-                  "re-evaluate the older rows to compare them):", ""]
-        parts += [f"- {esc(m)}" for m in eng] + [""]
+    for w in board_warnings([r for _, r in rep.records]):
+        parts += [f"## Warning: {w.title}", "", w.intro, ""] + [f"- {esc(m)}" for m in w.lines] + [""]
     if rep.bad:
         parts += ["## Invalid records (not shown above)", ""] + [f"- `{esc(p)}`: {esc(r)}" for p, r in rep.bad] + [""]
     return "\n".join(parts)
@@ -347,14 +338,10 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         body += ["<h2>Records</h2>", _html_table(RECORDS_HEAD, code)]
     if plots:
         body += ["<h2>Plots</h2><div class='plots'>"] + [f"<img src='{esc(p)}' alt='{esc(p)}'>" for p in plots] + ["</div>"]
-    mism = _mismatch_lines([r for _, r in rep.records])
-    if mism:
-        body += ["<h2>Warning: records evaluated on different episodes</h2><ul>"] + [
-            f"<li>{esc(m)}</li>" for m in mism] + ["</ul>"]
-    eng = engine_warnings([r for _, r in rep.records])
-    if eng:
-        body += ["<h2>Warning: records made with different engine code</h2><ul>"] + [
-            f"<li>{esc(m)}</li>" for m in eng] + ["</ul>"]
+    for w in board_warnings([r for _, r in rep.records]):
+        intro = re.sub(r"`([^`]*)`", r"<code>\1</code>", w.intro)
+        body += [f"<h2>Warning: {esc(w.title)}</h2><p>{intro}</p><ul>"] + [
+            f"<li>{esc(m)}</li>" for m in w.lines] + ["</ul>"]
     if rep.bad:
         body += ["<h2>Invalid records</h2><ul>"] + [f"<li><code>{esc(p)}</code>: {esc(r)}</li>" for p, r in rep.bad] + ["</ul>"]
     style = ("body{font-family:sans-serif;margin:2em;max-width:80em}table{border-collapse:collapse;margin:1em 0}"
@@ -480,6 +467,51 @@ def _mismatch_lines(recs: list[dict]) -> list[str]:
         groups = "; ".join(f"{', '.join(ids)} [{dg[:8]}]" for dg, ids in d.items())
         out.append(f"{sid}: {groups}")
     return out
+
+
+def stack_groups(recs: list[dict]) -> dict[str, dict[str, list[str]]]:
+    """``{distribution: {version: [agent (anchors) …]}}`` for each of ``records.SIMULATION_STACK`` that the
+    records name in more than one version. A record that does not name a distribution (or names it as not
+    installed) is not judged for it, as a record without an engine digest is not judged for that."""
+    out: dict[str, dict[str, list[str]]] = {}
+    for dist in rec_mod.SIMULATION_STACK:
+        by_version: dict[str, list[str]] = {}
+        for r in recs:
+            v = (r.get("versions") or {}).get(dist)
+            if v not in (None, "None"):
+                by_version.setdefault(str(v), []).append(_row_label(r))
+        if len(by_version) > 1:
+            out[dist] = {v: sorted(set(ids)) for v, ids in sorted(by_version.items())}
+    return out
+
+
+def stack_warnings(recs: list[dict]) -> list[str]:
+    """One line per simulation-stack distribution whose version differs between records (else none)."""
+    return [f"{dist} " + "; ".join(f"{v}: {', '.join(ids)}" for v, ids in by_v.items())
+            for dist, by_v in stack_groups(recs).items()]
+
+
+@dataclass(frozen=True)
+class BoardWarning:
+    """One warning section of the board: a title, one sentence on what it means, one line per group."""
+    title: str
+    intro: str
+    lines: list[str]
+
+
+def board_warnings(recs: list[dict]) -> list[BoardWarning]:
+    """Every reason the board's rows may not be comparable, each with the rows it concerns; empty when all
+    rows ran the same episodes, engine code and simulation stack. Both renderers and the CLI read this."""
+    out = [BoardWarning("records evaluated on different episodes",
+                   "These rows are not directly comparable (different manifest digests):", _mismatch_lines(recs)),
+           BoardWarning("records made with different engine code",
+                   "These rows ran different simulation, control, task or partner code (`package.engine_digest`; "
+                   "re-evaluate the older rows to compare them):", engine_warnings(recs)),
+           BoardWarning("records made with different versions of the simulation stack",
+                   "These rows ran on different releases of a package that changes the numbers, not only the API "
+                   "(the record's `versions`; install the versions of `constraints.txt` and re-evaluate the "
+                   "other rows to compare them):", stack_warnings(recs))]
+    return [w for w in out if w.lines]
 
 
 def render(folder: str | Path = "leaderboard") -> Report:

@@ -44,6 +44,12 @@ ENGINE_PARTS = ("hrc_bench/cognition", "hrc_bench/control", "hrc_bench/env", "hr
                 "hrc_bench/task", "hrc_bench/world", "hrc_bench/geometry.py", "hrc_bench/scenario.py")
 
 
+#: the distributions whose releases change a rollout's numbers, not only its API (physics, linear algebra,
+#: the controller's kinematics and QP, the robot model). Every env's ``describe()["versions"]`` — and so a
+#: record's ``versions`` block — names them; the leaderboard warns when its rows disagree on any of them.
+SIMULATION_STACK = ("pybullet", "numpy", "pin", "osqp", "example-robot-data")
+
+
 def is_engine_file(path: str) -> bool:
     """Whether ``path`` (``hrc_bench/...``, forward slashes) is a Python file of ``ENGINE_PARTS``."""
     return path.endswith(".py") and any(path == p or path.startswith(p + "/") for p in ENGINE_PARTS)

@@ -171,6 +171,40 @@ def test_records_from_different_engine_code_are_flagged(tmp_path, capsys):
     assert "different engine code: engine 000000000000: happo-v0" in capsys.readouterr().err
 
 
+def test_records_made_with_another_simulation_stack_are_flagged(tmp_path, capsys):
+    a, b = make_record("robot-script-v0", {"S11": 60}, n=20), make_record("happo-v0", {"S11": 70}, n=20)
+    for r in (a, b):
+        r["versions"].update({"pybullet": "3.2.7", "numpy": "2.4.6", "pin": "4.1.0"})
+    write(tmp_path, "a.json", a)
+    write(tmp_path, "b.json", b)
+    old = make_record("ppo-v0", {"S11": 65}, n=20)              # names no stack: not judged
+    write(tmp_path, "old.json", old)
+    assert "simulation stack" not in leaderboard.render(tmp_path).readme.read_text()
+    b["versions"].update({"numpy": "2.5.0", "pin": "4.1.0"})
+    write(tmp_path, "b.json", b)
+    rep = leaderboard.render(tmp_path)
+    section = rep.readme.read_text().split("different versions of the simulation stack")[1].split("\n## ")[0]
+    assert "numpy 2.4.6: robot-script-v0 (oracle); 2.5.0: happo-v0 (oracle)" in section
+    assert "pybullet" not in section and "pin " not in section and "ppo-v0" not in section.replace("happo-v0", "")
+    assert "different versions of the simulation stack" in rep.html.read_text()
+    from hrc_bench import cli
+    assert cli.main(["leaderboard", "--dir", str(tmp_path)]) == 0
+    assert "simulation stack: numpy 2.4.6: robot-script-v0" in capsys.readouterr().err
+
+
+def test_every_env_names_the_simulation_stack_it_ran_on():
+    import importlib.metadata as md
+
+    import hrc_bench
+    env = hrc_bench.parallel_env("HRC-S11-v0")
+    try:
+        versions = env.describe()["versions"]
+    finally:
+        env.close()
+    for dist in records.SIMULATION_STACK:
+        assert versions[dist] == md.version(dist)
+
+
 def test_records_table_lists_each_record_with_its_provenance(tmp_path):
     write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60}, n=20))
     old = make_record("happo-v0", {"S11": 50}, n=20, train_seed=0)
