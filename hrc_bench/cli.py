@@ -64,7 +64,7 @@ def _leaderboard(a: argparse.Namespace) -> int:
 
     rep = render(a.dir)
     print(f"{len(rep.records)} record(s) rendered → {rep.readme} and {rep.html}")
-    for w in board_warnings([r for _, r in rep.records]):
+    for w in board_warnings([r for _, r in rep.records], rep.behaviour_digest):
         for line in w.lines:
             print(f"warning: {w.title}: {line}", file=sys.stderr)
     for path, reason in rep.bad:
@@ -141,6 +141,31 @@ def _bench(a: argparse.Namespace) -> int:
     return run_cli(a)
 
 
+# ------------------------------------------------------------------------------------------------ digest
+def _digest_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--no-cache", action="store_true", help="rerun the canonical rollouts even if cached")
+    p.add_argument("--trace", default=None, metavar="FILE",
+                   help="also write the canonical rollouts (what is hashed) as JSON, to diff two machines")
+
+
+def _digest(a: argparse.Namespace) -> int:
+    import json
+
+    from hrc_bench.evaluation import behaviour, records
+    from hrc_bench.evaluation.log import atomic_write_text
+
+    if a.trace:
+        rollouts = behaviour.canonical_rollouts()
+        atomic_write_text(a.trace, json.dumps(rollouts, indent=1, sort_keys=True))
+        digest = behaviour.digest_of(rollouts)
+    else:
+        digest = behaviour.behaviour_digest(cache=not a.no_cache)
+    print(f"behaviour digest {digest}  (protocol {behaviour.PROTOCOL_VERSION}, "
+          f"{len(behaviour.canonical_cases())} canonical rollouts × {behaviour.STEPS} steps)")
+    print(f"engine files     {records.installed_engine_digest()}")
+    return 0
+
+
 COMMANDS: dict[str, tuple[Callable, Callable, str]] = {
     "list": (_list_args, _list_run, "list registered scenarios, partners, anchor providers and agents"),
     "egomap": (_egomap_args, _egomap_run, "write each agent's egocentric map with grid and anchors"),
@@ -148,6 +173,7 @@ COMMANDS: dict[str, tuple[Callable, Callable, str]] = {
     "leaderboard": (_leaderboard_args, _leaderboard, "validate records and render leaderboard/README.md and index.html"),
     "check-agent": (_check_agent_args, _check_agent, "check an agent plugin before submitting it"),
     "bench": (_bench_args, _bench, "speed benchmark: physics floor, env step, QP, evaluation, training, memory"),
+    "digest": (_digest_args, _digest, "the engine's behaviour digest (what records compare) and its file digest"),
 }
 
 

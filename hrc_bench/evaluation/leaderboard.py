@@ -6,7 +6,7 @@ Outputs, all regenerated from the records (never edited by hand):
   its Wilson 95 % interval, an overall row, and the Arch. gain Δ column = mean SR of the learned agents ÷
   robot-script SR − 1), the Γ and α̇ tables in the same layout, the IQM over training seeds where an agent
   has several, the Table IV ablation layout (records whose anchors are not ``oracle``, next to the same
-  agents' oracle rows), one row per record (its SR, Γ, failure causes, git commit and engine digest: where
+  agents' oracle rows), one row per record (its SR, Γ, failure causes, git commit and behaviour digest: where
   each pooled figure comes from), and the list of invalid records with path and reason.
 - ``leaderboard/index.html`` with ``leaderboard/plots/*.png`` (SR by category with interval error bars,
   Γ and α̇ by scenario).
@@ -47,6 +47,7 @@ class Report:
     bad: list[tuple[str, str]] = field(default_factory=list)
     readme: Path | None = None
     html: Path | None = None
+    behaviour_digest: str | None = None   #: the installed engine's, to flag rows this checkout would not reproduce
 
 
 def collect(folder: str | Path) -> Report:
@@ -229,7 +230,7 @@ def _tables(recs: list[dict]) -> dict:
 
 IQM_HEAD = ["Agent", "Seeds", "Scenarios", "IQM SR", "Per seed (SR %)"]
 RECORDS_HEAD = ["Record", "Agent", "Train seed", "Anchors", "Episodes", "SR", "Γ (s)",
-                "Failures: timeout / collision / balance / other", "Commit", "Engine"]
+                "Failures: timeout / collision / balance / other", "Commit", "Behaviour"]
 
 
 def record_rows(records: list[tuple[str, dict]], kept: list[dict]) -> list[list[str]]:
@@ -239,7 +240,7 @@ def record_rows(records: list[tuple[str, dict]], kept: list[dict]) -> list[list[
 
     Failures split by cause (``other`` = errors and any cause that is not one of the three); the commit is
     the short ``package.git_commit`` (``*`` when the checkout was dirty), the engine the short
-    ``package.engine_digest``."""
+    ``package.behaviour_digest``."""
     used = {id(r) for r in kept}
 
     def order(pr):
@@ -256,7 +257,7 @@ def record_rows(records: list[tuple[str, dict]], kept: list[dict]) -> list[list[
         rows.append([f"`{esc(path)}`" + ("" if id(r) in used else " (superseded)"), esc(r["agent"]["id"]),
                      "--" if seed is None else esc(seed), esc(r["anchors"]), str(o["n"]), _sr_cell(o),
                      _ms_cell(o["gamma_mean"], o["gamma_std"]), " / ".join(map(str, causes)), esc(commit),
-                     esc((pkg.get("engine_digest") or "--")[:12])])
+                     esc((pkg.get("behaviour_digest") or "--")[:12])])
     return rows
 
 
@@ -302,7 +303,7 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["Records with episodes that ended in an error (counted as failures):", ""]
         parts += [f"- `{esc(p)}`: {r['aggregates']['overall']['n_error']} of {r['aggregates']['overall']['n']}"
                   for p, r in with_errors] + [""]
-    for w in board_warnings([r for _, r in rep.records]):
+    for w in board_warnings([r for _, r in rep.records], rep.behaviour_digest):
         parts += [f"## Warning: {w.title}", "", w.intro, ""] + [f"- {esc(m)}" for m in w.lines] + [""]
     if rep.bad:
         parts += ["## Invalid records (not shown above)", ""] + [f"- `{esc(p)}`: {esc(r)}" for p, r in rep.bad] + [""]
@@ -338,7 +339,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         body += ["<h2>Records</h2>", _html_table(RECORDS_HEAD, code)]
     if plots:
         body += ["<h2>Plots</h2><div class='plots'>"] + [f"<img src='{esc(p)}' alt='{esc(p)}'>" for p in plots] + ["</div>"]
-    for w in board_warnings([r for _, r in rep.records]):
+    for w in board_warnings([r for _, r in rep.records], rep.behaviour_digest):
         intro = re.sub(r"`([^`]*)`", r"<code>\1</code>", w.intro)
         body += [f"<h2>Warning: {esc(w.title)}</h2><p>{intro}</p><ul>"] + [
             f"<li>{esc(m)}</li>" for m in w.lines] + ["</ul>"]
@@ -443,17 +444,18 @@ def manifest_mismatches(recs: list[dict]) -> list[tuple[str, dict[str, list[str]
 
 
 def engine_groups(recs: list[dict]) -> dict[str, list[str]]:
-    """``{engine digest: [agent (anchors) …]}`` over the records; ``"not recorded"`` for records made before
-    records carried ``package.engine_digest``. Rows are comparable only within one digest: another digest
-    means the simulation, controller, task or partner code that produced it was different."""
+    """``{behaviour digest: [agent (anchors) …]}`` over the records; ``"not recorded"`` for records made before
+    records carried ``package.behaviour_digest``. Rows are comparable only within one digest: another digest
+    means the engine behaved differently on the canonical rollouts (hrc_bench/evaluation/behaviour.py) — its
+    simulation, controller, task, partner or cognition code, or the protocol, was different."""
     out: dict[str, list[str]] = {}
     for r in recs:
-        out.setdefault((r.get("package") or {}).get("engine_digest") or "not recorded", []).append(_row_label(r))
+        out.setdefault((r.get("package") or {}).get("behaviour_digest") or "not recorded", []).append(_row_label(r))
     return {k: sorted(set(v)) for k, v in out.items()}
 
 
 def engine_warnings(recs: list[dict]) -> list[str]:
-    """One line per engine digest when the records carry more than one (else none)."""
+    """One line per behaviour digest when the records carry more than one (else none)."""
     groups = engine_groups(recs)
     known = [k for k in groups if k != "not recorded"]
     if len(known) <= 1:
@@ -472,7 +474,7 @@ def _mismatch_lines(recs: list[dict]) -> list[str]:
 def stack_groups(recs: list[dict]) -> dict[str, dict[str, list[str]]]:
     """``{distribution: {version: [agent (anchors) …]}}`` for each of ``records.SIMULATION_STACK`` that the
     records name in more than one version. A record that does not name a distribution (or names it as not
-    installed) is not judged for it, as a record without an engine digest is not judged for that."""
+    installed) is not judged for it, as a record without a behaviour digest is not judged for that."""
     out: dict[str, dict[str, list[str]]] = {}
     for dist in rec_mod.SIMULATION_STACK:
         by_version: dict[str, list[str]] = {}
@@ -499,14 +501,29 @@ class BoardWarning:
     lines: list[str]
 
 
-def board_warnings(recs: list[dict]) -> list[BoardWarning]:
-    """Every reason the board's rows may not be comparable, each with the rows it concerns; empty when all
-    rows ran the same episodes, engine code and simulation stack. Both renderers and the CLI read this."""
-    out = [BoardWarning("records evaluated on different episodes",
+def stale_rows(recs: list[dict], current: str | None) -> list[str]:
+    """Rows whose recorded behaviour digest is not ``current`` (the installed engine's): this checkout would
+    not reproduce them. Rows without a digest are not judged."""
+    if current is None:
+        return []
+    return sorted({_row_label(r) + f" [{d[:12]}]" for r in recs
+                   if (d := (r.get("package") or {}).get("behaviour_digest")) and d != current})
+
+
+def board_warnings(recs: list[dict], current: str | None = None) -> list[BoardWarning]:
+    """Every reason the board's rows may not be comparable, or not reproducible with the installed engine
+    (behaviour digest ``current``), each with the rows it concerns; empty when all rows ran the same
+    episodes, engine behaviour and simulation stack. Both renderers and the CLI read this."""
+    out = [BoardWarning("records this checkout's engine would not reproduce",
+                        f"These rows were made with an engine that behaves differently from the installed one "
+                        f"(behaviour digest {str(current)[:12]}; `hrc-bench digest`): re-evaluate them before "
+                        "comparing them with new rows:", stale_rows(recs, current)),
+           BoardWarning("records evaluated on different episodes",
                    "These rows are not directly comparable (different manifest digests):", _mismatch_lines(recs)),
-           BoardWarning("records made with different engine code",
-                   "These rows ran different simulation, control, task or partner code (`package.engine_digest`; "
-                   "re-evaluate the older rows to compare them):", engine_warnings(recs)),
+           BoardWarning("records made with a differently behaving engine",
+                   "These rows ran an engine that behaves differently on the canonical rollouts "
+                   "(`package.behaviour_digest`: simulation, control, task, partner or cognition code, or the "
+                   "protocol; re-evaluate the older rows to compare them):", engine_warnings(recs)),
            BoardWarning("records made with different versions of the simulation stack",
                    "These rows ran on different releases of a package that changes the numbers, not only the API "
                    "(the record's `versions`; install the versions of `constraints.txt` and re-evaluate the "
@@ -518,6 +535,7 @@ def render(folder: str | Path = "leaderboard") -> Report:
     """Validate the records under ``folder`` and write ``README.md``, ``index.html`` and ``plots/``."""
     folder = Path(folder)
     rep = collect(folder)
+    rep.behaviour_digest = rec_mod.installed_behaviour_digest()
     recs = _dedupe([r for _, r in rep.records])
     t = _tables(recs)
     t["records"] = record_rows(rep.records, kept=recs)

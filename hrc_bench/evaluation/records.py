@@ -14,6 +14,7 @@ import subprocess
 from pathlib import Path
 
 from hrc_bench.errors import ResultFileError
+from hrc_bench.evaluation.behaviour import PROTOCOL_VERSION
 
 SCHEMA_PATH = Path(__file__).with_name("schema.json")
 RECORD_FORMAT = "hrc-bench-result/1"
@@ -39,7 +40,8 @@ def git_commit() -> tuple[str, bool | None]:
 
 
 #: the code that decides what happens in an episode, given the manifest: simulation, control, task,
-#: partners and anchors. ``engine_digest`` hashes it; records with different digests ran different engines.
+#: partners and anchors. ``engine_digest`` hashes its files (provenance: which code ran); whether two
+#: records are comparable is judged by ``behaviour_digest`` (what the code does), see behaviour.py.
 ENGINE_PARTS = ("hrc_bench/cognition", "hrc_bench/control", "hrc_bench/env", "hrc_bench/humans",
                 "hrc_bench/task", "hrc_bench/world", "hrc_bench/geometry.py", "hrc_bench/scenario.py")
 
@@ -48,6 +50,13 @@ ENGINE_PARTS = ("hrc_bench/cognition", "hrc_bench/control", "hrc_bench/env", "hr
 #: the controller's kinematics and QP, the robot model). Every env's ``describe()["versions"]`` — and so a
 #: record's ``versions`` block — names them; the leaderboard warns when its rows disagree on any of them.
 SIMULATION_STACK = ("pybullet", "numpy", "pin", "osqp", "example-robot-data")
+
+
+def installed_behaviour_digest() -> str:
+    """The behaviour digest of the installed engine (``hrc_bench.evaluation.behaviour``): what the board
+    compares. ``engine_digest`` (the engine's source files) stays in the record as provenance."""
+    from hrc_bench.evaluation.behaviour import installed_behaviour_digest as digest
+    return digest()
 
 
 def is_engine_file(path: str) -> bool:
@@ -172,7 +181,8 @@ def build_record(cfg, manifest, episodes: list[dict], agent: dict, git: tuple[st
         "anchors": cfg.anchors,
         "split": cfg.split,
         "package": {"name": "hrc-bench", "version": package_version(), "git_commit": commit, "git_dirty": dirty,
-                    "engine_digest": installed_engine_digest()},
+                    "engine_digest": installed_engine_digest(), "behaviour_digest": installed_behaviour_digest(),
+                    "protocol": PROTOCOL_VERSION},
         "versions": {k: str(v) for k, v in versions.items()},
         "config": cfg.to_dict(),
         "manifest": {"digest": manifest_digest(manifest), "per_scenario": per_scenario_digest,

@@ -289,6 +289,7 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     agent_info = records.agent_info(cfg, agent)
     source = records.git_commit()   # the code this process imported; edits made while it runs are not in it
     records.installed_engine_digest()  # hashed now (cached for the process), for the same reason
+    records.installed_behaviour_digest()   # the canonical rollouts, run now (~8 s, or read from the cache)
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)

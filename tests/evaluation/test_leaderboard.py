@@ -150,25 +150,28 @@ def test_sr_by_partner_model_shows_where_an_agent_fails(tmp_path):
                                                       if s.partner_id.startswith("hesitant-"))
 
 
-def test_records_from_different_engine_code_are_flagged(tmp_path, capsys):
+def test_records_from_a_differently_behaving_engine_are_flagged(tmp_path, capsys):
     a, b = make_record("robot-script-v0", {"S11": 60}, n=20), make_record("happo-v0", {"S11": 70}, n=20)
-    assert a["package"]["engine_digest"] == records.installed_engine_digest()
+    assert a["package"]["behaviour_digest"] == records.installed_behaviour_digest()
+    b["package"]["engine_digest"] = "1" * 64                   # other source files, same behaviour: no warning
     write(tmp_path, "a.json", a)
     write(tmp_path, "b.json", b)
     old = make_record("ppo-v0", {"S11": 65}, n=20)
-    del old["package"]["engine_digest"]                        # a record from before digests: not judged
+    del old["package"]["behaviour_digest"]                     # a record from before digests: not judged
     write(tmp_path, "old.json", old)
-    assert "different engine code" not in leaderboard.render(tmp_path).readme.read_text()
-    b["package"]["engine_digest"] = "0" * 64
+    assert "differently behaving engine" not in leaderboard.render(tmp_path).readme.read_text()
+    b["package"]["behaviour_digest"] = "0" * 64
     write(tmp_path, "b.json", b)
     rep = leaderboard.render(tmp_path)
     md = rep.readme.read_text()
-    warning = md.split("records made with different engine code")[1]
+    warning = md.split("records made with a differently behaving engine")[1]
     assert "engine 000000000000: happo-v0 (oracle)" in warning and "robot-script-v0 (oracle)" in warning
-    assert "different engine code" in rep.html.read_text()
+    stale = md.split("records this checkout's engine would not reproduce")[1].split("\n## ")[0]
+    assert "happo-v0 (oracle) [000000000000]" in stale and "robot-script" not in stale
+    assert "differently behaving engine" in rep.html.read_text()
     from hrc_bench import cli
     assert cli.main(["leaderboard", "--dir", str(tmp_path)]) == 0
-    assert "different engine code: engine 000000000000: happo-v0" in capsys.readouterr().err
+    assert "differently behaving engine: engine 000000000000: happo-v0" in capsys.readouterr().err
 
 
 def test_records_made_with_another_simulation_stack_are_flagged(tmp_path, capsys):
@@ -221,5 +224,5 @@ def test_records_table_lists_each_record_with_its_provenance(tmp_path):
     cells = [c.strip() for c in rows[1].strip("|").split("|")]
     assert cells[1:6] == ["happo-v0", "0", "oracle", "20", "70.0 [48.1, 85.5]"]
     assert cells[7] == "6 / 0 / 0 / 0" and cells[8] == "abcdef01*"
-    assert cells[9] == new["package"]["engine_digest"][:12]
+    assert cells[9] == new["package"]["behaviour_digest"][:12]
     assert "<h2>Records</h2>" in rep.html.read_text() and "<code>results/happo-old.json</code> (superseded)" in rep.html.read_text()

@@ -1,0 +1,180 @@
+"""The engine's identity by what it does: the behaviour digest.
+
+``behaviour_digest()`` is the SHA-256 of the protocol version and of a fixed set of short canonical
+rollouts: one per built-in scenario (those the ``hrc-bench`` distribution registers), each with a built-in
+partner model (cycled over the scenarios in name order) driving the human, the G1 driven by a fixed
+pseudo-random action sequence, ``STEPS`` policy steps after ``reset(seed=SEED)``. Every step contributes the
+G1's and the human's observations (``ParallelEnv.state()``), the shared reward and its terms, terminated/truncated, the hand forces
+the human feels, the tilt, success and failure, and the episode metrics when the episode ends; floats are
+rounded to ``DECIMALS`` decimals (µm / µrad / µN for SI values) before hashing, so the digest reads
+behaviour, not the last bit of a reordered sum.
+
+Two records with the same behaviour digest ran an engine that behaves the same on these rollouts: a
+refactor that changes no behaviour keeps every record valid, a change of physics, control, task, partner
+or cognition code that alters a rollout changes the digest (tests/evaluation/test_behaviour.py checks
+both directions). The file hash of the engine code (``records.installed_engine_digest``) is still recorded
+as provenance, but the board compares behaviour digests.
+
+Cost: ~11 s on one core for the nine scenarios. The result is cached on disk under ``$HRC_BENCH_CACHE``
+(default ``~/.cache/hrc-bench``), keyed by everything that decides it: the source files of the engine (all
+of hrc_bench but its evaluation, reporting and CLI code, ``NOT_RUN``) and of the scenario package, the
+simulation stack's versions, Python, the machine type and the rollout settings — the same key means the
+same deterministic computation. ``hrc-bench digest`` prints it (``--trace FILE`` writes what is hashed).
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import math
+import os
+import platform
+from pathlib import Path
+
+import numpy as np
+
+PROTOCOL_VERSION = "v1"
+"""Version of the evaluation protocol (manifest, splits, reward, success rules) the digest is taken under."""
+STEPS = 4
+"""Policy steps per canonical rollout (2 s of simulated time at 2 Hz)."""
+SEED = 7
+"""``reset(seed=...)`` of every canonical rollout, and the seed of the G1's action sequence."""
+DECIMALS = 6
+"""Decimals kept of every float before hashing."""
+DISTRIBUTION = "hrc-bench"
+"""The distribution whose registered scenarios and partner models make the canonical set."""
+
+
+def canonical_cases(scenarios=None) -> list[tuple[str, str]]:
+    """``[(scenario id, partner model)]`` of the canonical set: every scenario the hrc-bench distribution
+    registers (or ``scenarios``), each with the built-in partner models cycled in name order."""
+    from hrc_bench import plugins
+
+    def builtin(group):
+        return sorted(p.name for p in plugins.info(group) if p.dist == DISTRIBUTION)
+    ids = sorted(scenarios) if scenarios is not None else builtin("scenarios")
+    models = builtin("humans")
+    if not ids or not models:
+        from hrc_bench.errors import HRCError
+        raise HRCError(f"no scenarios or partner models registered by {DISTRIBUTION!r}: is the package installed?")
+    return [(sid, models[i % len(models)]) for i, sid in enumerate(ids)]
+
+
+def _canon(x):
+    """JSON-ready copy with floats rounded to DECIMALS (non-finite floats as strings)."""
+    if isinstance(x, dict):
+        return {str(k): _canon(v) for k, v in sorted(x.items())}
+    if isinstance(x, (list, tuple)):
+        return [_canon(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _canon(x.tolist())
+    if isinstance(x, (bool, np.bool_)) or x is None or isinstance(x, str):
+        return bool(x) if isinstance(x, np.bool_) else x
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        v = float(x)
+        return round(v, DECIMALS) + 0.0 if math.isfinite(v) else str(v)
+    return str(x)
+
+
+def rollout(scenario_id: str, partner: str, steps: int = STEPS, config=None) -> list[dict]:
+    """One canonical rollout: a list of per-step records (step 0 is the reset)."""
+    import hrc_bench
+
+    env = hrc_bench.parallel_env(scenario_id, human=partner, learners=("g1",), config=config)
+    try:
+        obs, _ = env.reset(seed=SEED)
+        trace = [{"state": env.state()}]
+        rng = np.random.default_rng([SEED, steps])
+        for _ in range(steps):
+            a = (0.6 * rng.uniform(-1.0, 1.0, 11)).astype(np.float32)
+            obs, rew, term, trunc, info = env.step({"g1": a})
+            i = info["g1"]
+            trace.append({"state": env.state(), "reward": rew["g1"], "terminated": term["g1"], "truncated": trunc["g1"],
+                          "reward_terms": i.get("reward_terms"), "hand_force": i.get("hand_force"),
+                          "tilt_deg": i.get("tilt_deg"), "success": i.get("success"), "failure": i.get("failure"),
+                          "episode": i.get("episode")})
+            if term["g1"] or trunc["g1"]:
+                break
+    finally:
+        env.close()
+    return _canon(trace)
+
+
+def canonical_rollouts(scenarios=None, steps: int = STEPS, config=None) -> dict:
+    """``{"protocol", "steps", "cases": [{"scenario", "partner", "trace"}]}``: what the digest hashes."""
+    cases = [{"scenario": sid, "partner": model, "trace": rollout(sid, model, steps, config)}
+             for sid, model in canonical_cases(scenarios)]
+    return {"protocol": PROTOCOL_VERSION, "steps": steps, "cases": cases}
+
+
+def digest_of(rollouts: dict) -> str:
+    """SHA-256 of the canonical JSON of :func:`canonical_rollouts`' result."""
+    blob = json.dumps(rollouts, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+#: files of hrc_bench that a rollout never runs (evaluation, reporting, the CLI): left out of the cache key,
+#: so editing them does not rerun the rollouts. This file itself is kept in.
+NOT_RUN = ("evaluation/", "cli.py", "bench.py", "testing/")
+
+
+def _source_digest(package_dir: Path) -> str:
+    h = hashlib.sha256()
+    for f in sorted(package_dir.rglob("*.py")):
+        rel = f.relative_to(package_dir).as_posix()
+        if rel.startswith(NOT_RUN) and rel != "evaluation/behaviour.py":
+            continue
+        h.update(rel.encode() + b"\0" + hashlib.sha256(f.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def cache_key(scenarios=None, steps: int = STEPS, config=None) -> str:
+    """Everything that decides the digest: source files of hrc_bench and of the scenario package, the
+    simulation stack's versions, Python, machine type and the rollout settings."""
+    import importlib
+
+    from hrc_bench.evaluation.records import SIMULATION_STACK
+    from hrc_bench.versions import installed
+
+    parts = {"protocol": PROTOCOL_VERSION, "steps": steps, "seed": SEED, "decimals": DECIMALS,
+             "scenarios": sorted(scenarios) if scenarios is not None else None,
+             "config": json.dumps(config, sort_keys=True, default=str) if config is not None else None,
+             "python": platform.python_version(), "machine": platform.machine(),
+             "versions": installed(SIMULATION_STACK + ("gymnasium", "pettingzoo", "scipy"))}
+    for pkg in ("hrc_bench", "hrc_bench_envs"):
+        try:
+            parts[pkg] = _source_digest(Path(importlib.import_module(pkg).__file__).parent)
+        except ImportError:
+            parts[pkg] = None
+    return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("HRC_BENCH_CACHE") or Path.home() / ".cache" / "hrc-bench") / "behaviour"
+
+
+def behaviour_digest(scenarios=None, steps: int = STEPS, config=None, cache: bool = True) -> str:
+    """The behaviour digest (64 hex digits) of the installed engine; see the module docstring."""
+    path = cache_dir() / f"{cache_key(scenarios, steps, config)}.json"
+    if cache and path.exists():
+        try:
+            return json.loads(path.read_text())["digest"]
+        except (OSError, ValueError, KeyError):
+            pass                                   # a damaged cache entry is recomputed
+    digest = digest_of(canonical_rollouts(scenarios, steps, config))
+    if cache:
+        try:
+            from hrc_bench.evaluation.log import atomic_write_text
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(path, json.dumps({"digest": digest, "protocol": PROTOCOL_VERSION}))
+        except OSError:
+            pass                                   # a read-only home: no cache, same digest
+    return digest
+
+
+@functools.lru_cache(maxsize=1)
+def installed_behaviour_digest() -> str:
+    """:func:`behaviour_digest` of the installed engine (all built-in scenarios), cached for the process."""
+    return behaviour_digest()

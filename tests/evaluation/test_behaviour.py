@@ -1,0 +1,104 @@
+"""The behaviour digest reads what the engine does: a pure refactor keeps it, a changed parameter or a
+changed line of task code changes it, and it is deterministic and cached by what decides it."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hrc_bench.evaluation import behaviour, records
+
+ROOT = Path(__file__).resolve().parents[2]
+ONE = ["HRC-S11-v0"]          # one scenario, two steps: the directions are the same as for the full set
+
+
+def digest(**kw):
+    return behaviour.behaviour_digest(scenarios=ONE, steps=2, cache=False, **kw)
+
+
+@pytest.fixture(scope="module")
+def base():
+    return digest()
+
+
+def test_same_engine_same_digest(base):
+    assert len(base) == 64 and base == digest()
+
+
+def test_a_changed_physics_parameter_changes_it(base):
+    assert digest(config={"physics": {"gravity": 9.7}}) != base
+    assert digest(config={"g1_grasp_stiffness": 2100.0}) != base
+
+
+def _digests_of_copy(tmp_path, edit) -> tuple[str, str]:
+    """(engine file digest, behaviour digest) of a copy of hrc_bench with ``edit(copy_root)`` applied."""
+    root = tmp_path / "src"
+    shutil.copytree(ROOT / "hrc_bench", root / "hrc_bench", ignore=shutil.ignore_patterns("__pycache__"))
+    edit(root / "hrc_bench")
+    code = ("import json; from hrc_bench.evaluation import behaviour, records; import hrc_bench; "
+            "assert hrc_bench.__file__.startswith(%r); "
+            "print(json.dumps([records.installed_engine_digest(), "
+            "behaviour.behaviour_digest(scenarios=%r, steps=2, cache=False)]))" % (str(root), ONE))
+    env = dict(os.environ, PYTHONPATH=str(root))
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return tuple(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def test_a_pure_refactor_keeps_it_though_the_file_digest_moves(base, tmp_path):
+    def refactor(pkg):   # the same reward, computed through a renamed helper
+        f = pkg / "task" / "reward.py"
+        text = f.read_text()
+        assert "return float(sum(terms.values())), terms" in text
+        f.write_text(text.replace("return float(sum(terms.values())), terms",
+                                  "return _total(terms), terms") + "\n\ndef _total(terms):\n"
+                     "    return float(sum(terms.values()))\n")
+    engine, behaved = _digests_of_copy(tmp_path, refactor)
+    assert engine != records.installed_engine_digest()
+    assert behaved == base
+
+
+def test_a_changed_line_of_task_code_changes_it(base, tmp_path):
+    def change(pkg):     # progress worth 11 per metre instead of 10
+        f = pkg / "task" / "reward.py"
+        text = f.read_text()
+        assert "alpha: float = 10.0" in text
+        f.write_text(text.replace("alpha: float = 10.0", "alpha: float = 11.0"))
+    assert _digests_of_copy(tmp_path, change)[1] != base
+
+
+def test_cache_is_keyed_by_what_decides_it(tmp_path, monkeypatch, base):
+    monkeypatch.setenv("HRC_BENCH_CACHE", str(tmp_path))
+    first = behaviour.behaviour_digest(scenarios=ONE, steps=2)
+    assert first == base
+    files = list((tmp_path / "behaviour").glob("*.json"))
+    assert len(files) == 1
+    files[0].write_text(json.dumps({"digest": "f" * 64}))          # the cache is what is read back ...
+    assert behaviour.behaviour_digest(scenarios=ONE, steps=2) == "f" * 64
+    assert behaviour.cache_key(ONE, 2) != behaviour.cache_key(ONE, 3)       # ... under a key of the settings
+    assert behaviour.cache_key(ONE, 2) != behaviour.cache_key(ONE, 2, {"physics": {"gravity": 9.7}})
+    files[0].write_text("{not json")                                  # a damaged entry is recomputed
+    assert behaviour.behaviour_digest(scenarios=ONE, steps=2) == base
+
+
+def test_canonical_cases_come_from_the_registry():
+    from hrc_bench import plugins
+    cases = behaviour.canonical_cases()
+    assert [s for s, _ in cases] == sorted(p.name for p in plugins.info("scenarios") if p.dist == "hrc-bench")
+    models = {m for _, m in cases}
+    assert len(models) == min(len(cases), len({p.name for p in plugins.info("humans") if p.dist == "hrc-bench"}))
+
+
+def test_records_carry_the_behaviour_digest_and_protocol():
+    from hrc_bench.evaluation.runner import EvalConfig
+    from hrc_bench.evaluation.manifest import build_manifest
+    cfg = EvalConfig(agent="robot-script", scenarios="S11", episodes=1).resolved()
+    man = build_manifest(cfg.scenarios, "test", 1)
+    rec = records.build_record(cfg, man, [], {"name": "robot-script", "id": "robot-script-v0", "controls": ["g1"],
+                                              "config": {}, "checkpoint": None})
+    assert rec["package"]["behaviour_digest"] == behaviour.installed_behaviour_digest()
+    assert rec["package"]["protocol"] == behaviour.PROTOCOL_VERSION
