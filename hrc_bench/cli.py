@@ -17,14 +17,20 @@ from hrc_bench.errors import HRCError
 
 # ----------------------------------------------------------------------------------------------- evaluate
 def _evaluate_args(p: argparse.ArgumentParser) -> None:
-    from hrc_bench.evaluation.manifest import DEFAULT_BASE_SEED, DEFAULT_EPISODES_PER_SCENARIO
+    from hrc_bench.evaluation.manifest import DEFAULT_BASE_SEED, DEFAULT_EPISODES_PER_SCENARIO, PROTOCOLS
 
     p.add_argument("--agent", required=True, help="registered agent name (group hrc_bench.agents) or module:factory")
     p.add_argument("--checkpoint", default=None, help="checkpoint passed to the agent factory")
     p.add_argument("--scenarios", default="all", help="'all' or a comma list: S11,S12,... (default: all)")
-    p.add_argument("--partners", default="test", choices=("test", "train"), help="partner split (default: test)")
-    p.add_argument("--episodes", type=int, default=DEFAULT_EPISODES_PER_SCENARIO,
-                   help=f"episodes per scenario (default: {DEFAULT_EPISODES_PER_SCENARIO})")
+    splits = sorted({s for v in PROTOCOLS.values() for s in v})
+    p.add_argument("--split", "--partners", dest="split", default="test", choices=splits,
+                   help="partner split: protocol v1 'test' (default) or 'train'; protocol v2 'test-id', 'test-ood' "
+                        "(with --protocol v2: 'train'); --partners is the old name")
+    p.add_argument("--protocol", default=None, choices=sorted(PROTOCOLS),
+                   help="protocol version (default: the split's; 'train' is v1 unless --protocol v2)")
+    p.add_argument("--episodes", type=int, default=None,
+                   help=f"episodes per scenario (default: the protocol's, v1 {DEFAULT_EPISODES_PER_SCENARIO}, "
+                        "v2 63 = whole blocks of one episode per partner model)")
     p.add_argument("--seed", type=int, default=DEFAULT_BASE_SEED, help="manifest base seed (default: the protocol's)")
     p.add_argument("--workers", type=int, default=1, help="worker processes / Ray actors; 0 = in this process")
     p.add_argument("--backend", default="local", choices=("local", "ray"))
@@ -42,9 +48,10 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
 def _evaluate(a: argparse.Namespace) -> int:
     from hrc_bench.evaluation.runner import EvalConfig, evaluate, summary
 
-    out = a.out or f"runs/eval/{a.agent.replace(':', '_').replace('/', '_')}-{a.anchors}"
-    cfg = EvalConfig(agent=a.agent, checkpoint=a.checkpoint, scenarios=a.scenarios, split=a.partners,
-                     episodes=a.episodes, base_seed=a.seed, anchors=a.anchors, workers=a.workers,
+    split_tag = "" if a.split == "test" and a.protocol in (None, "v1") else f"-{a.split}"
+    out = a.out or f"runs/eval/{a.agent.replace(':', '_').replace('/', '_')}-{a.anchors}{split_tag}"
+    cfg = EvalConfig(agent=a.agent, checkpoint=a.checkpoint, scenarios=a.scenarios, split=a.split,
+                     protocol=a.protocol, episodes=a.episodes, base_seed=a.seed, anchors=a.anchors, workers=a.workers,
                      backend=a.backend, ray_address=a.ray_address, out=out, record=a.record,
                      act_timeout_s=a.act_timeout, episode_timeout_s=a.episode_timeout,
                      retry_errors=a.retry_errors, train_seed=a.train_seed)

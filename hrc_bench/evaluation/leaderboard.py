@@ -28,11 +28,12 @@ from pathlib import Path
 import numpy as np
 
 from hrc_bench.errors import ResultFileError
+from hrc_bench.scenario import CATEGORIES
 from hrc_bench.evaluation import records as rec_mod
 from hrc_bench.evaluation import stats
 from hrc_bench.evaluation.log import atomic_write_text
 
-CATEGORY_ORDER = ("OSP", "SCT", "SLH")
+CATEGORY_ORDER = tuple(CATEGORIES)   # the order hrc_bench.scenario defines them in
 SCRIPT_PREFIX = "robot-script"
 
 

@@ -134,9 +134,9 @@ def _scenario_meta(sid: str, describe: dict | None) -> dict:
             spec = plugins.load("scenarios", sid).to_dict()
         except Exception:
             spec = {}
-    cat = spec.get("category") or {"1": "OSP", "2": "SCT", "3": "SLH"}.get(sid.split("-")[1][1:2], "?")
-    kind = (spec.get("object") or {}).get("kind")
-    carried = (kind != "cart") if kind else cat in ("SCT", "SLH")
+    cat = spec.get("category") or "?"             # from the spec only: never guessed from the id
+    obj = spec.get("object") or {}
+    carried = bool(obj["carried"]) if "carried" in obj else (obj.get("kind") not in (None, "cart"))
     return {"category": cat, "carried": carried, "spec": spec}
 
 
@@ -168,9 +168,13 @@ def build_record(cfg, manifest, episodes: list[dict], agent: dict, git: tuple[st
     versions.setdefault("hrc_bench", package_version())
     commit, dirty = git if git is not None else git_commit()
     per_scenario_digest = {sid: manifest_digest([s for s in manifest if s.scenario_id == sid]) for sid in scen_ids}
+    specs = {s.index: s for s in manifest}
     eps = []
     for e in sorted(episodes, key=lambda e: e["index"]):
         d = {k: e.get(k) for k in EPISODE_KEYS}
+        spec = specs.get(e["index"])
+        if spec is not None:     # the partner this episode played: protocol v2 draws its parameters per episode
+            d["partner_model"], d["partner_params"] = spec.partner.get("model"), spec.partner.get("params")
         if e.get("video"):
             d["video"] = e["video"]
         eps.append(d)
@@ -182,7 +186,7 @@ def build_record(cfg, manifest, episodes: list[dict], agent: dict, git: tuple[st
         "split": cfg.split,
         "package": {"name": "hrc-bench", "version": package_version(), "git_commit": commit, "git_dirty": dirty,
                     "engine_digest": installed_engine_digest(), "behaviour_digest": installed_behaviour_digest(),
-                    "protocol": PROTOCOL_VERSION},
+                    "protocol": getattr(cfg, "protocol", None) or PROTOCOL_VERSION},
         "versions": {k: str(v) for k, v in versions.items()},
         "config": cfg.to_dict(),
         "manifest": {"digest": manifest_digest(manifest), "per_scenario": per_scenario_digest,

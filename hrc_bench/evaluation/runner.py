@@ -31,7 +31,8 @@ from hrc_bench.errors import HRCError, ResultFileError
 from hrc_bench.evaluation.episode import EpisodeWorker, default_checkpoint, error_entry, load_agent
 from hrc_bench.evaluation.log import EpisodeLog, atomic_write_json
 from hrc_bench.evaluation.manifest import (DEFAULT_BASE_SEED, DEFAULT_EPISODES_PER_SCENARIO, EpisodeSpec,
-                                           build_manifest, manifest_digest, resolve_scenarios)
+                                           build_manifest, default_episodes, manifest_digest, protocol_of,
+                                           resolve_scenarios)
 
 
 class EvaluationError(HRCError, RuntimeError):
@@ -45,8 +46,8 @@ class EvalConfig:
     agent: str                               #: registered agent name, or "module:factory"
     checkpoint: str | None = None            #: passed to the agent factory
     scenarios: tuple[str, ...] | str = "all"  #: "all", "S11,S12" or a tuple of ids
-    split: str = "test"                      #: partner split
-    episodes: int = DEFAULT_EPISODES_PER_SCENARIO  #: episodes per scenario
+    split: str = "test"                      #: partner split (v1: train, test; v2: train, test-id, test-ood)
+    episodes: int | None = DEFAULT_EPISODES_PER_SCENARIO  #: episodes per scenario (None: the protocol's default)
     base_seed: int = DEFAULT_BASE_SEED       #: root of the manifest's SeedSequence
     anchors: str = "oracle"                  #: anchor provider ("straight", "oracle", "vision", "vlm")
     workers: int = 1                         #: worker processes / actors (0: run in this process)
@@ -58,15 +59,19 @@ class EvalConfig:
     episode_timeout_s: float = 600.0         #: hard wall-clock limit of one episode [s]
     retry_errors: bool = False               #: on resume, rerun episodes logged as errors
     train_seed: int | None = None            #: the checkpoint's training seed (leaderboard IQM)
+    protocol: str | None = None              #: "v1" or "v2"; None: the split's (manifest.protocol_of)
 
     def resolved(self) -> "EvalConfig":
         if self.backend not in ("local", "ray"):
             from hrc_bench.errors import UnknownNameError
 
             raise UnknownNameError("backend", self.backend, ("local", "ray"))
-        if self.episodes < 1 or self.workers < 0:
+        protocol = protocol_of(self.split, self.protocol)
+        episodes = default_episodes(self.split, protocol) if self.episodes is None else self.episodes
+        if episodes < 1 or self.workers < 0:
             raise ValueError("episodes must be >= 1 and workers >= 0")
-        return dataclasses.replace(self, scenarios=resolve_scenarios(self.scenarios))
+        return dataclasses.replace(self, scenarios=resolve_scenarios(self.scenarios), protocol=protocol,
+                                   episodes=episodes)
 
     def to_dict(self) -> dict:
         d = dataclasses.asdict(self)
@@ -284,7 +289,8 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
         if not hasattr(hrc_bench, "parallel_env"):
             raise EvaluationError("hrc_bench.parallel_env is not available in this install; the env package "
                                   "(ENV_CONTRACT.md) is needed to evaluate on the real scenarios")
-    manifest = build_manifest(cfg.scenarios, cfg.split, cfg.episodes, cfg.base_seed, partners=partners)
+    manifest = build_manifest(cfg.scenarios, cfg.split, cfg.episodes, cfg.base_seed, partners=partners,
+                              protocol=cfg.protocol)
     digest = manifest_digest(manifest)
     agent_info = records.agent_info(cfg, agent)
     source = records.git_commit()   # the code this process imported; edits made while it runs are not in it

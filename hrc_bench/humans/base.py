@@ -6,6 +6,7 @@ the G1, SPEC.md §3: u = u_base + M·a), so a scripted partner and a learned MAR
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -34,11 +35,58 @@ class PartnerContext:
     heading: float
 
 
+@dataclass(frozen=True)
+class ParamRange:
+    """Where protocol v2 draws one partner parameter from, per split (units: the parameter's own).
+
+    id: ``(lo, hi)`` for the ``train`` and ``test-id`` splits (in distribution; they differ in seeds only).
+    ood: ``(lo, hi)`` for ``test-ood``, disjoint from ``id`` (it may touch it at one end).
+    harder: ``"high"`` or ``"low"``: which end of the range makes the partner harder to work with; the
+        difficulty parameter of a model (its ``DIFFICULTY``) is drawn stratified in that order.
+    width: for a tuple-valued parameter (a duration range), a draw x becomes ``(x, x + width)``.
+    """
+
+    id: tuple[float, float]
+    ood: tuple[float, float]
+    harder: str = "high"
+    width: float | None = None
+
+    def __post_init__(self):
+        for name, (lo, hi) in (("id", self.id), ("ood", self.ood)):
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"ParamRange.{name} must be finite with lo < hi, got {(lo, hi)}")
+        if self.ood[0] < self.id[1] and self.id[0] < self.ood[1]:
+            raise ValueError(f"ParamRange: ood {self.ood} overlaps id {self.id}")
+        if self.harder not in ("high", "low"):
+            raise ValueError(f"ParamRange.harder must be 'high' or 'low', got {self.harder!r}")
+
+    def interval(self, ood: bool = False, stratum: int | None = None, strata: int = 1) -> tuple[float, float]:
+        """The interval a draw comes from: the id or ood range, or its ``stratum``-th of ``strata`` equal
+        parts counted from the easy end (stratum 0 = easiest)."""
+        lo, hi = self.ood if ood else self.id
+        if stratum is None:
+            return lo, hi
+        if not 0 <= stratum < strata:
+            raise ValueError(f"stratum {stratum} not in [0, {strata})")
+        k = stratum if self.harder == "high" else strata - 1 - stratum
+        w = (hi - lo) / strata
+        return lo + k * w, lo + (k + 1) * w
+
+    def draw(self, rng: np.random.Generator, ood: bool = False, stratum: int | None = None, strata: int = 1):
+        """One value (rounded to 4 decimals), or ``(x, x + width)`` for a tuple-valued parameter."""
+        x = round(float(rng.uniform(*self.interval(ood, stratum, strata))), 4)
+        return (x, round(x + self.width, 4)) if self.width is not None else x
+
+
 class PartnerModel(Protocol):
     """A scripted (or learned) human partner. Deterministic given the rng passed to ``reset``."""
 
     id: str                      #: versioned id, e.g. "follower-v0"
     params: dict                 #: its parameters, JSON-serialisable, recorded in every result
+    # Optional, for protocol v2 (hrc_bench.humans.splits): class attributes
+    #   RANGES: dict[str, ParamRange]   where each parameter is drawn from, per split
+    #   DIFFICULTY: str                 the key of RANGES that sets how hard the partner is
+    # A model that declares RANGES takes part in the train / test-id / test-ood splits with no engine edit.
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         """Start an episode of ``scenario``; draw any randomness from ``rng`` only."""

@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from hrc_bench.control import command as C
+from hrc_bench.humans.base import ParamRange as R
 from hrc_bench.humans.base import PartnerContext
 from hrc_bench.scenario import ScenarioSpec
 
@@ -61,6 +62,8 @@ class _Model:
 class Leader(_Model):
     name = "leader"
     id = "leader-v0"
+    DIFFICULTY = "speed_scale"
+    RANGES = {"speed_scale": R(id=(0.8, 1.5), ood=(1.5, 1.8)), "ramp_s": R(id=(1.0, 3.0), ood=(0.3, 1.0), harder="low")}
 
     @dataclass
     class Params:
@@ -77,6 +80,8 @@ class Leader(_Model):
 class Follower(_Model):
     name = "follower"
     id = "follower-v0"
+    DIFFICULTY = "damping"
+    RANGES = {"damping": R(id=(30.0, 120.0), ood=(120.0, 180.0)), "mass": R(id=(15.0, 45.0), ood=(45.0, 70.0))}
 
     @dataclass
     class Params:
@@ -112,6 +117,8 @@ class Follower(_Model):
 class RoleSwitch(_Model):
     name = "role-switch"
     id = "role-switch-v0"
+    DIFFICULTY = "mean_switch_s"
+    RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low")}
 
     @dataclass
     class Params:
@@ -138,6 +145,9 @@ class RoleSwitch(_Model):
 class Hesitant(_Model):
     name = "hesitant"
     id = "hesitant-v0"
+    DIFFICULTY = "stop_s"
+    RANGES = {"stop_s": R(id=(1.0, 6.0), ood=(6.0, 9.0), width=0.5), "go_s": R(id=(1.5, 4.0), ood=(0.8, 1.5), harder="low",
+                                                                       width=0.6)}
 
     @dataclass
     class Params:
@@ -163,6 +173,8 @@ class Hesitant(_Model):
 class Noisy(_Model):
     name = "noisy"
     id = "noisy-v0"
+    DIFFICULTY = "vel_std"
+    RANGES = {"vel_std": R(id=(0.05, 0.25), ood=(0.25, 0.35)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
 
     @dataclass
     class Params:
@@ -179,6 +191,8 @@ class Noisy(_Model):
 class Drifter(_Model):
     name = "drifter"
     id = "drifter-v0"
+    DIFFICULTY = "offset_m"
+    RANGES = {"offset_m": R(id=(0.05, 0.35), ood=(0.35, 0.45)), "yaw_lead": R(id=(0.10, 0.30), ood=(0.30, 0.40))}
 
     @dataclass
     class Params:
@@ -196,6 +210,8 @@ class Drifter(_Model):
 class Fatigued(_Model):
     name = "fatigued"
     id = "fatigued-v0"
+    DIFFICULTY = "tau_s"
+    RANGES = {"tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"), "min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low")}
 
     @dataclass
     class Params:

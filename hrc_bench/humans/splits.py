@@ -1,8 +1,16 @@
-"""Train and test partner splits with disjoint parameter ranges (agents are scored on unseen partners).
+"""Partner splits: protocol v1's fixed lists, and protocol v2's per-episode draws from the registry.
 
-For every model, each swept parameter has a train range and a test range that do not overlap; ``partners``
-draws ``per_model`` partners per model from its split's ranges with a fixed seed, so the lists are the same
-on every machine. Every result records the partner's id, model and parameters.
+Protocol v1 (``"train"``, ``"test"``; archived rows): for every built-in model, each swept parameter has a
+train range and a test range that do not overlap (``RANGES`` below); ``partners`` draws ``per_model``
+partners per model from its split's ranges with a fixed seed, so the lists are the same on every machine.
+
+Protocol v2 (``"train"``, ``"test-id"``, ``"test-ood"``): every registered partner model that declares
+``RANGES`` (``{param: ParamRange}``) and ``DIFFICULTY`` takes part — a third-party plugin included, with no
+edit here. ``v2_partners(split)`` lists the split's partners: each model × ``STRATA`` difficulty strata
+(stratum 0 the easiest third of the difficulty parameter's range); ``draw_params`` draws one episode's
+parameters for one of them (train and test-id from the id ranges, test-ood from the ood ranges). The
+manifest (hrc_bench/evaluation/manifest.py) seeds the draws, so train and test-id differ by seed only.
+Every result records the partner's id, model and drawn parameters.
 """
 from __future__ import annotations
 
@@ -45,4 +53,53 @@ def partners(split: str, per_model: int = 3, seed: int = 2026) -> list[dict]:
                 x = round(float(rng.uniform(lo, hi)), 4)
                 params[name] = (x, round(x + _PAIR[name], 4)) if name in _PAIR else x
             out.append({"id": f"{model}-{split}-{k}", "model": model, "params": params})
+    return out
+
+
+# ------------------------------------------------------------------------------------------- protocol v2
+V2_SPLITS = ("train", "test-id", "test-ood")
+STRATA = 3
+"""Difficulty strata per model: each v2 partner id is one model's stratum (``drifter-test-id-2``)."""
+
+
+def v2_models() -> dict[str, type]:
+    """``{model name: class}`` of every registered partner model that declares RANGES and DIFFICULTY."""
+    from hrc_bench import plugins
+    out = {}
+    for name in plugins.names("humans"):
+        try:
+            cls = plugins.load("humans", name)
+        except Exception:          # a broken plugin is reported by `hrc-bench list`; it takes no part here
+            continue
+        ranges, key = getattr(cls, "RANGES", None), getattr(cls, "DIFFICULTY", None)
+        if ranges and key in ranges:
+            out[name] = cls
+    return out
+
+
+def _check_v2(split: str) -> None:
+    if split not in V2_SPLITS:
+        from hrc_bench.errors import UnknownNameError
+        raise UnknownNameError("protocol-v2 partner split", split, V2_SPLITS)
+
+
+def v2_partners(split: str) -> list[dict]:
+    """``[{"id": "drifter-test-id-0", "model": "drifter", "stratum": 0}, ...]``: models in name order, each
+    with its ``STRATA`` strata (no parameters: those are drawn per episode by :func:`draw_params`)."""
+    _check_v2(split)
+    return [{"id": f"{m}-{split}-{k}", "model": m, "stratum": k} for m in sorted(v2_models()) for k in range(STRATA)]
+
+
+def draw_params(model: str, split: str, stratum: int, rng: np.random.Generator, registry: dict | None = None) -> dict:
+    """One episode's parameters for ``model``'s ``stratum`` in ``split``: every declared parameter drawn
+    uniformly from its id range (train, test-id) or ood range (test-ood); the difficulty parameter from
+    the stratum's third of that range. ``registry``: a :func:`v2_models` result to reuse (reading the
+    entry points costs ~10 ms)."""
+    _check_v2(split)
+    cls = (registry if registry is not None else v2_models())[model]
+    ood = split == "test-ood"
+    out = {}
+    for name, r in sorted(cls.RANGES.items()):
+        k = stratum if name == cls.DIFFICULTY else None
+        out[name] = r.draw(rng, ood=ood, stratum=k, strata=STRATA)
     return out

@@ -1,0 +1,134 @@
+"""Calibrate the partner models' difficulty: robot-script's SR against each model's difficulty parameter.
+
+    python scripts/calibrate_partners.py run  [--levels 6] [--reps 1] [--workers 2]   # resumable
+    python scripts/calibrate_partners.py plot                                          # docs/img + summary
+
+For every registered partner model that declares ``RANGES`` and ``DIFFICULTY`` (hrc_bench/humans/base.py),
+``run`` sweeps the difficulty parameter over ``--levels`` evenly spaced values spanning its id and ood
+ranges together, with every other parameter at the middle of its id range, and evaluates robot-script
+(oracle anchors) on all nine scenarios: one ``hrc-bench evaluate`` run per model in
+``runs/calibration/<model>/`` (each partner level plays ``--reps`` episodes per scenario, with the
+protocol's seeds and start perturbations), resumable like any evaluation. ``plot`` reads those records
+and writes ``docs/img/partner_calibration.png`` (SR per category against the parameter, one panel per
+model, the id range shaded) and ``docs/partner_calibration.json`` (per model, level and category: n and
+successes). The ranges in hrc_bench/humans/models.py are chosen from this picture so that the script's
+SR spans the failure threshold (docs/PARTNERS.md).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "runs" / "calibration"
+
+
+def sweep(model_cls, levels: int) -> list[tuple[float, dict]]:
+    """``[(difficulty value, params)]`` for one model: the sweep over id ∪ ood, the rest at id midpoints."""
+    ranges, key = model_cls.RANGES, model_cls.DIFFICULTY
+    r = ranges[key]
+    lo, hi = min(r.id[0], r.ood[0]), max(r.id[1], r.ood[1])
+    out = []
+    for x in np.linspace(lo, hi, levels):
+        params = {}
+        for name, pr in ranges.items():
+            v = round(float(x), 4) if name == key else round(0.5 * (pr.id[0] + pr.id[1]), 4)
+            params[name] = (v, round(v + pr.width, 4)) if pr.width is not None else v
+        out.append((round(float(x), 4), params))
+    return out
+
+
+def models() -> dict:
+    from hrc_bench import plugins
+    out = {}
+    for name in plugins.names("humans"):
+        cls = plugins.load("humans", name)
+        if getattr(cls, "RANGES", None) and getattr(cls, "DIFFICULTY", None):
+            out[name] = cls
+    return out
+
+
+def run(a: argparse.Namespace) -> int:
+    from hrc_bench.evaluation.runner import EvalConfig, evaluate
+    chosen = a.models.split(",") if a.models else list(models())
+    for name in chosen:
+        cls = models()[name]
+        plist = [{"id": f"{name}-cal-{k}", "model": name, "params": p}
+                 for k, (_, p) in enumerate(sweep(cls, a.levels))]
+        cfg = EvalConfig(agent="robot-script", scenarios="all", split="test", episodes=len(plist) * a.reps,
+                         workers=a.workers, out=str(OUT / name))
+        print(f"{name}: {len(plist)} levels × {a.reps} reps × 9 scenarios", flush=True)
+        evaluate(cfg, partners=plist, progress=not a.no_progress)
+    return 0
+
+
+def plot(a: argparse.Namespace) -> int:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    found = {name: cls for name, cls in models().items() if (OUT / name / "result.json").exists()}
+    if not found:
+        print(f"no calibration records under {OUT}; run `{sys.argv[0]} run` first", file=sys.stderr)
+        return 1
+    summary = {}
+    fig, axes = plt.subplots(1, len(found), figsize=(3.2 * len(found), 3.0), squeeze=False)
+    for ax, (name, cls) in zip(axes[0], sorted(found.items())):
+        rec = json.loads((OUT / name / "result.json").read_text())
+        cats = {s: m["category"] for s, m in rec["scenarios"].items()}
+        level = {pid: p["params"][cls.DIFFICULTY] for pid, p in rec["partners"].items()}
+        cell = defaultdict(lambda: [0, 0])
+        for e in rec["episodes"]:
+            x = level[e["partner_id"]]
+            x = x[0] if isinstance(x, (list, tuple)) else x
+            c = cell[(cats[e["scenario_id"]], x)]
+            c[0] += 1
+            c[1] += bool(e["success"]) and e.get("error") is None
+        summary[name] = {"parameter": cls.DIFFICULTY, "id": list(cls.RANGES[cls.DIFFICULTY].id),
+                         "ood": list(cls.RANGES[cls.DIFFICULTY].ood),
+                         "cells": [{"category": c, "value": x, "n": n, "successes": k}
+                                   for (c, x), (n, k) in sorted(cell.items())]}
+        for cat in sorted({c for c, _ in cell}):
+            xs = sorted(x for c, x in cell if c == cat)
+            ax.plot(xs, [100 * cell[(cat, x)][1] / cell[(cat, x)][0] for x in xs], marker="o", label=cat)
+        r = cls.RANGES[cls.DIFFICULTY]
+        ax.axvspan(*r.id, color="0.9", zorder=0, label="id range")
+        ax.axhspan(20, 80, color="tab:green", alpha=0.07, zorder=0)
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel(cls.DIFFICULTY, fontsize=8)
+        ax.set_ylim(-5, 105)
+        ax.tick_params(labelsize=7)
+    axes[0][0].set_ylabel("robot-script SR (%)")
+    axes[0][-1].legend(fontsize=7)
+    fig.suptitle("robot-script SR against each partner model's difficulty parameter "
+                 "(oracle anchors; band: 20-80 %)", fontsize=9)
+    fig.tight_layout()
+    img = ROOT / "docs" / "img" / "partner_calibration.png"
+    fig.savefig(img, dpi=110)
+    (ROOT / "docs" / "partner_calibration.json").write_text(json.dumps(summary, indent=1) + "\n")
+    print(f"→ {img.relative_to(ROOT)} and docs/partner_calibration.json")
+    return 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--levels", type=int, default=6)
+    r.add_argument("--reps", type=int, default=1)
+    r.add_argument("--workers", type=int, default=2)
+    r.add_argument("--models", default=None, help="comma list (default: every model with RANGES)")
+    r.add_argument("--no-progress", action="store_true")
+    r.set_defaults(fn=run)
+    sub.add_parser("plot").set_defaults(fn=plot)
+    a = p.parse_args(argv)
+    return a.fn(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

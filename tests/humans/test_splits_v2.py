@@ -1,0 +1,87 @@
+"""Protocol v2 partner splits: ranges declared by the models, read from the registry, drawn per episode."""
+import importlib.metadata as md
+
+import numpy as np
+import pytest
+
+from hrc_bench import plugins
+from hrc_bench.errors import UnknownNameError
+from hrc_bench.humans import models, splits
+from hrc_bench.humans.base import ParamRange
+
+
+def test_param_range_rejects_overlap_and_bad_bounds():
+    with pytest.raises(ValueError, match="overlaps"):
+        ParamRange(id=(0.0, 1.0), ood=(0.5, 1.5))
+    with pytest.raises(ValueError, match="lo < hi"):
+        ParamRange(id=(1.0, 1.0), ood=(2.0, 3.0))
+    with pytest.raises(ValueError, match="harder"):
+        ParamRange(id=(0.0, 1.0), ood=(1.0, 2.0), harder="up")
+    ParamRange(id=(0.0, 1.0), ood=(1.0, 2.0))                     # touching at one end is allowed
+
+
+def test_strata_run_from_easy_to_hard():
+    up, down = ParamRange(id=(0.0, 3.0), ood=(3.0, 4.0)), ParamRange(id=(0.0, 3.0), ood=(3.0, 4.0), harder="low")
+    assert [up.interval(stratum=k, strata=3) for k in range(3)] == [(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)]
+    assert [down.interval(stratum=k, strata=3) for k in range(3)] == [(2.0, 3.0), (1.0, 2.0), (0.0, 1.0)]
+    assert up.interval(ood=True) == (3.0, 4.0)
+    rng = np.random.default_rng(0)
+    xs = [up.draw(rng, stratum=2, strata=3) for _ in range(200)]
+    assert 2.0 <= min(xs) and max(xs) <= 3.0
+    pair = ParamRange(id=(1.0, 2.0), ood=(2.0, 3.0), width=0.5).draw(rng)
+    assert pair[1] == pytest.approx(pair[0] + 0.5)
+
+
+def test_every_builtin_model_declares_ranges_that_build_it():
+    builtin = {p.name for p in plugins.info("humans") if p.dist == "hrc-bench"}
+    assert builtin <= set(splits.v2_models())
+    rng = np.random.default_rng(1)
+    for name, cls in splits.v2_models().items():
+        assert cls.DIFFICULTY in cls.RANGES
+        for split in splits.V2_SPLITS:
+            for k in range(splits.STRATA):
+                params = splits.draw_params(name, split, k, rng)
+                m = cls(**params)                                 # the drawn parameters build the model
+                assert set(params) == set(cls.RANGES) and m.params is not None
+
+
+def test_test_ood_draws_from_the_ood_ranges_and_test_id_from_the_id_ranges():
+    rng = np.random.default_rng(2)
+    for name, cls in splits.v2_models().items():
+        for split, attr in (("test-id", "id"), ("train", "id"), ("test-ood", "ood")):
+            params = splits.draw_params(name, split, 1, rng)
+            for p, v in params.items():
+                lo, hi = getattr(cls.RANGES[p], attr)
+                x = v[0] if isinstance(v, tuple) else v
+                assert lo <= x <= hi, (name, split, p, x)
+
+
+def test_a_third_party_model_with_ranges_joins_the_splits(monkeypatch):
+    real = md.entry_points
+
+    def fake(group=None, **kw):
+        eps = list(real(group=group, **kw))
+        if group == "hrc_bench.humans":
+            eps.append(md.EntryPoint("shy", "tests_plugin_partner:Shy", group))
+        return md.EntryPoints(eps)
+
+    class Shy(models.Leader):
+        name, id = "shy", "shy-v0"
+        DIFFICULTY = "speed_scale"
+        RANGES = {"speed_scale": ParamRange(id=(0.3, 0.6), ood=(0.1, 0.3), harder="low")}
+
+    import sys
+    import types
+    mod = types.ModuleType("tests_plugin_partner")
+    mod.Shy = Shy
+    monkeypatch.setitem(sys.modules, "tests_plugin_partner", mod)
+    monkeypatch.setattr(md, "entry_points", fake)
+    assert "shy" in splits.v2_models()
+    ids = [p["id"] for p in splits.v2_partners("test-id")]
+    assert {"shy-test-id-0", "shy-test-id-2"} <= set(ids)
+    assert 0.1 <= splits.draw_params("shy", "test-ood", 0, np.random.default_rng(0))["speed_scale"] <= 0.3
+
+
+def test_unknown_split_names_the_valid_ones():
+    with pytest.raises(UnknownNameError, match="test-ood"):
+        splits.v2_partners("validation")
