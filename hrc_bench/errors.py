@@ -34,7 +34,9 @@ class PluginLoadError(HRCError):
 
 
 class ActionError(HRCError, ValueError):
-    """An action with the wrong shape, dtype or a non-finite value."""
+    """An action that breaks the action rule (``hrc_bench.task.action.validate``): not numeric, not of shape
+    (11,), or holding a NaN or inf; or a step's actions that are not one per acting agent. The message names
+    the agent, the expected shape and what was given."""
 
 
 class ControllerError(HRCError, RuntimeError):

@@ -275,14 +275,15 @@ class HRCCore:
 
     # ------------------------------------------------------------------ step
     def step(self, actions: dict[str, np.ndarray]):
-        """Advance one policy period. ``actions`` maps agent → a (11,); a missing agent uses its scripted model
-        (the human: the partner model; the G1: a = 0). Returns obs, reward, terminated, truncated, info."""
+        """Advance one policy period. ``actions`` maps agent → a (11,) float64 already read by the action rule
+        (``task.action.validate_actions``, which the APIs apply; the core does not validate again); a missing
+        agent uses its scripted model (the human: the partner model; the G1: a = 0). Returns obs, reward,
+        terminated, truncated, info."""
         if self.done:
             raise RuntimeError("step() called after the episode ended; call reset()")
-        unknown = set(actions) - set(AGENTS)
-        if unknown:
-            raise UnknownNameError("agent", sorted(unknown)[0], AGENTS)
-        acts = {a: A.validate(actions[a], a) for a in actions}
+        assert all(a in AGENTS and v.shape == (C.DIM,) for a, v in actions.items()), \
+            "HRCCore.step takes actions validated by hrc_bench.task.action.validate_actions"
+        acts = dict(actions)
         obj = self.obj.state()
         if not self._finite(obj):
             return self._finish_physics_failure()

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import gymnasium as gym
-import numpy as np
 
 from hrc_bench.env.parallel import HRCParallelEnv
 from hrc_bench.errors import KeywordError
@@ -49,7 +48,9 @@ class HRCGymEnv(gym.Env):
         return obs["g1"], info["g1"]
 
     def step(self, action):
-        obs, rew, term, trunc, info = self._penv.step({"g1": np.asarray(action)})
+        """``action``: 11 values; read by the action rule (``hrc_bench.task.action.validate``) in the
+        PettingZoo step: ``ActionError`` (a ``ValueError``) for NaN/inf or a wrong shape, clipped to [-1, 1]."""
+        obs, rew, term, trunc, info = self._penv.step({"g1": action})
         return obs["g1"], rew["g1"], term["g1"], trunc["g1"], info["g1"]
 
     def render(self):

@@ -9,6 +9,7 @@ from pettingzoo import ParallelEnv
 
 from hrc_bench.env.core import AGENTS, HRCCore
 from hrc_bench.errors import UnknownNameError
+from hrc_bench.task.action import validate_actions
 from hrc_bench.task.observation import DIM
 
 RENDER_MODES = ("human", "rgb_array")
@@ -55,13 +56,10 @@ class HRCParallelEnv(ParallelEnv):
         return {a: obs[a] for a in self.agents}, {a: dict(info) for a in self.agents}
 
     def step(self, actions):
-        missing = [a for a in self.agents if a not in actions]
-        if missing:
-            raise ValueError(f"actions missing for agents {missing}; expected one for each of {self.agents}")
-        extra = [a for a in actions if a not in self.agents]
-        if extra:
-            raise UnknownNameError("acting agent", extra[0], self.agents)
-        obs, rew, term, trunc, info = self.core.step(dict(actions))
+        """``actions``: one action (11,) for each agent in ``agents``, read by the action rule
+        (:func:`hrc_bench.task.action.validate_actions`: ``ActionError`` for NaN/inf or a wrong shape,
+        ``UnknownNameError`` for an agent that is not acting; values outside [-1, 1] are clipped)."""
+        obs, rew, term, trunc, info = self.core.step(validate_actions(actions, self.agents))
         out = ({a: obs[a] for a in self.agents}, {a: float(rew) for a in self.agents},
                {a: bool(term) for a in self.agents}, {a: bool(trunc) for a in self.agents},
                {a: dict(info) for a in self.agents})
