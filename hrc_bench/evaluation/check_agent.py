@@ -4,7 +4,9 @@ Like Gymnasium's ``env_checker``, this is public API (``hrc_bench.testing.check_
 project's own tests run it over every registered agent. It plays a few steps of one scenario and checks:
 
 - interface: a versioned ``id`` (``name-vN``), ``controls`` ⊂ {"g1", "human"}, a JSON-serialisable ``config``;
-- actions: a dict with one action per controlled agent, shape (11,), finite (no NaN/inf), within [-1, 1];
+- actions: each ``act()`` output passes the env's action rule (``hrc_bench.task.action.validate_actions``:
+  a dict with one action per controlled agent, shape (11,), no NaN/inf); values outside [-1, 1], which
+  the env clips, are reported as a note, not a failure;
 - determinism: the same seed and the same observations give the same actions;
 - decentralization: an agent's action does not change when only the other agent's observation does;
 - decision time: the slowest ``act()`` call stays within the 2 Hz policy period (0.5 s).
@@ -20,8 +22,10 @@ from typing import Callable
 import numpy as np
 
 from hrc_bench.agent import AGENT_NAMES
-from hrc_bench.evaluation.episode import ACTION_DIM, load_agent
+from hrc_bench.errors import ActionError, UnknownNameError
+from hrc_bench.evaluation.episode import load_agent
 from hrc_bench.evaluation.manifest import EpisodeSpec
+from hrc_bench.task.action import validate_actions
 
 DECISION_BUDGET_S = 0.5
 
@@ -38,6 +42,7 @@ class AgentReport:
     agent: str
     checks: list[Check] = field(default_factory=list)
     decision_ms: dict = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)  #: what the author should know but is not a failure
 
     @property
     def ok(self) -> bool:
@@ -50,6 +55,7 @@ class AgentReport:
         lines = [f"check-agent {self.agent}: {'OK' if self.ok else 'FAILED'}"]
         lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}" + (f": {c.detail}" if c.detail else "")
                   for c in self.checks]
+        lines += [f"  [note] {n}" for n in self.notes]
         return "\n".join(lines)
 
 
@@ -102,8 +108,9 @@ def check_agent(name_or_agent, scenario: str = "HRC-S11-v0", *, checkpoint: str 
         rep.add("env builds", False, f"{type(exc).__name__}: {exc}")
         return rep
 
-    # Roll out, keeping the observations so that they can be replayed.
-    trace_obs, trace_act, times, problems = [], [], [], []
+    # Roll out, keeping the observations so that they can be replayed. Each output goes through the env's
+    # action rule; the first one it rejects ends the rollout.
+    trace_obs, trace_act, times, invalid = [], [], [], None
     try:
         agent.reset(seed)
         for _ in range(steps):
@@ -114,32 +121,28 @@ def check_agent(name_or_agent, scenario: str = "HRC-S11-v0", *, checkpoint: str 
             t = time.perf_counter()
             out = agent.act({k: v.copy() for k, v in o.items()})
             times.append(time.perf_counter() - t)
-            if not isinstance(out, dict) or set(out) != set(live):
-                problems.append(f"act() returned keys {sorted(out) if isinstance(out, dict) else type(out).__name__}, "
-                                f"expected {sorted(live)}")
+            try:
+                valid = validate_actions(out, live)
+            except (ActionError, UnknownNameError) as exc:
+                invalid = f"step {len(trace_act)}: {exc}"
                 break
-            acts = {a: np.asarray(v, dtype=np.float64) for a, v in out.items()}
             trace_obs.append(o)
-            trace_act.append(acts)
-            obs, _, _, _, _ = env.step({a: np.clip(np.nan_to_num(v.astype(np.float32)), -1, 1) if v.shape == (ACTION_DIM,)
-                      else np.zeros(ACTION_DIM, np.float32) for a, v in acts.items()})
+            trace_act.append({a: np.asarray(v, dtype=np.float64) for a, v in out.items()})
+            obs, _, _, _, _ = env.step(valid)
     except Exception as exc:
         rep.add("acts without raising", False, f"{type(exc).__name__}: {exc}")
         env.close()
         return rep
     env.close()
-    rep.add("acts without raising", not problems, "; ".join(problems))
+    rep.add("acts without raising", True)
+    rep.add("valid actions", invalid is None, invalid or "")
     if not trace_act:
         return rep
-    shapes = {a: v.shape for acts in trace_act for a, v in acts.items() if v.shape != (ACTION_DIM,)}
-    rep.add("action shape (11,)", not shapes, f"bad shapes {shapes}" if shapes else "")
-    if shapes:
-        return rep
     allv = np.stack([v for acts in trace_act for v in acts.values()])
-    rep.add("no NaN/inf", bool(np.all(np.isfinite(allv))))
-    finite = allv[np.isfinite(allv)]
-    rep.add("range [-1, 1]", bool(np.all(np.abs(finite) <= 1.0)),
-            f"min {finite.min():.3g}, max {finite.max():.3g}" if finite.size else "")
+    over = np.abs(allv) > 1.0
+    if over.any():
+        rep.notes.append(f"{int(over.any(axis=1).sum())} of {len(allv)} actions had values outside [-1, 1] "
+                         f"(min {allv.min():.3g}, max {allv.max():.3g}); the env clips them")
 
     # Determinism: same seed, same observations → same actions.
     try:

@@ -23,10 +23,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from hrc_bench.errors import ActionError, HRCError
+from hrc_bench.errors import HRCError
 from hrc_bench.evaluation.manifest import EpisodeSpec
+from hrc_bench.task.action import validate_actions
 
-ACTION_DIM = 11
 METRIC_KEYS = ("success", "failure", "duration_s", "tilt_rate_deg_s", "max_tilt_deg", "drop",
                "mean_hand_force_n", "peak_hand_force_n", "path_deviation_m", "final_pos_error_m",
                "final_yaw_error_deg", "steps")
@@ -116,27 +116,6 @@ class _Watchdog:
         return False
 
 
-def validate_actions(actions: Any, expected: list[str]) -> dict[str, np.ndarray]:
-    """The agent's output as ``{agent: float32 (11,)}``; raises ActionError for anything else."""
-    if not isinstance(actions, dict):
-        raise ActionError(f"act() must return a dict keyed by agent, got {type(actions).__name__}")
-    missing = [a for a in expected if a not in actions]
-    if missing:
-        raise ActionError(f"act() returned no action for {missing}; expected keys {expected}")
-    out = {}
-    for a in expected:
-        try:
-            v = np.asarray(actions[a], dtype=np.float32)
-        except (TypeError, ValueError) as exc:
-            raise ActionError(f"action for {a!r} is not numeric: {exc}") from exc
-        if v.shape != (ACTION_DIM,):
-            raise ActionError(f"action for {a!r} has shape {v.shape}, expected ({ACTION_DIM},)")
-        if not np.all(np.isfinite(v)):
-            raise ActionError(f"action for {a!r} holds NaN or inf")
-        out[a] = v
-    return out
-
-
 class EpisodeWorker:
     """Agent + env cache of one worker; ``run(spec)`` plays one episode and returns its log entry.
 
@@ -216,7 +195,7 @@ class EpisodeWorker:
                 with _Watchdog(self.act_timeout_s, "agent.act()"):
                     raw = self.agent.act({a: obs[a] for a in live})
                 decision_s.append(time.perf_counter() - ts)
-                actions = validate_actions(raw, live)
+                actions = validate_actions(raw, live)  # the action rule, before the (any) env sees them
                 stage = "env.step"
                 obs, _, terms, truncs, infos = env.step(actions)
                 if recorder is not None:

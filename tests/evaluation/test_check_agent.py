@@ -25,14 +25,24 @@ def test_robot_script_passes_and_is_the_nominal_controller():
     ("_eval_fakes:BothAgent", 2, set()),
     ("_eval_fakes:CouplingAgent", 2, {"decentralized"}),
     ("_eval_fakes:RandomAgent", 2, {"deterministic under a seed"}),
-    ("_eval_fakes:NaNAgent", 2, {"no NaN/inf"}),       # even seeds: NaN
-    ("_eval_fakes:NaNAgent", 3, {"range [-1, 1]"}),    # odd seeds: 5.0
+    ("_eval_fakes:NaNAgent", 2, {"valid actions"}),    # even seeds: NaN
+    ("_eval_fakes:NaNAgent", 3, set()),                # odd seeds: 5.0, which the env clips (a note)
     ("_eval_fakes:CrashingAgent", 2, {"acts without raising"}),
     ("_eval_fakes:NoSuchAgent", 2, {"loads"}),
 ])
 def test_check_agent_finds_each_problem(agent, seed, failed):
     rep = check_agent(agent, "HRC-S21-v0", env_factory=FakeEnvFactory(), seed=seed)
     assert _failed(rep) == failed, str(rep)
+
+
+def test_check_agent_applies_the_env_action_rule():
+    """The one action rule decides: NaN fails with the rule's message; out of range is a note, not a failure."""
+    rep = check_agent("_eval_fakes:NaNAgent", "HRC-S21-v0", env_factory=FakeEnvFactory(), seed=2)
+    detail = {c.name: c.detail for c in rep.checks}["valid actions"]
+    assert "'g1'" in detail and "NaN" in detail and "(11,)" in detail, detail
+    rep = check_agent("_eval_fakes:NaNAgent", "HRC-S21-v0", env_factory=FakeEnvFactory(), seed=3)
+    assert rep.ok and any("outside [-1, 1]" in n and "clips" in n for n in rep.notes), str(rep)
+    assert "[note]" in str(rep)
 
 
 def test_check_agent_takes_an_object_and_checks_the_interface():
