@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ActionError, ControllerError, SolverFailure
+from ..errors import ControllerError, SolverFailure
 from . import command as C
 from .balance import BalanceMonitor, margin, support_polygon, zmp, zmp_xy
 from .g1_model import FEET, HANDS, PELVIS, SOLE_CORNERS, SOLE_HEIGHT, TORSO, build_model, nominal_joints
@@ -223,10 +223,15 @@ class G1WholeBodyController:
         return lo, hi
 
     def set_command(self, u: np.ndarray) -> None:
-        """u (11,) physical command (control/command.py); saturated to `command_limits()`."""
+        """u (11,) physical command (control/command.py); saturated to `command_limits()`.
+
+        Not an action: the policy's action is validated once where it enters the engine
+        (`hrc_bench.task.action.validate`). A non-finite or misshapen command here is a bug in the caller
+        (it would reach the QP as NaN), reported as a `ControllerError`."""
         u = np.asarray(u, float)
         if u.shape != (C.DIM,) or not np.isfinite(u).all():
-            raise ActionError(f"command must be a finite ({C.DIM},) array, got shape {u.shape}")
+            raise ControllerError(f"internal: the controller's command must be a finite ({C.DIM},) array of "
+                                  f"physical units, got shape {u.shape}")
         self.shaper.set_target(u)
 
     # ------------------------------------------------------------------ the tick

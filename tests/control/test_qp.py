@@ -72,13 +72,15 @@ def test_unreachable_wrist_targets_raise_a_controller_error():
 
 
 def test_bad_commands_are_rejected_with_a_typed_error():
-    from hrc_bench.errors import ActionError
+    """A command is not an action (those are validated where they enter the engine): a bad one is a bug of
+    the caller, a ControllerError, never a NaN in the QP."""
+    from hrc_bench.errors import ActionError, ControllerError
     c = G1WholeBodyController()
     c.reset()
-    with pytest.raises(ActionError):
-        c.set_command(np.full(11, np.nan))
-    with pytest.raises(ActionError):
-        c.set_command(np.zeros(5))
+    for bad in (np.full(11, np.nan), np.zeros(5)):
+        with pytest.raises(ControllerError, match=r"finite \(11,\)") as e:
+            c.set_command(bad)
+        assert not isinstance(e.value, ActionError)
 
 
 def test_pull_back_turns_and_moves_the_whole_reference_rigidly():
