@@ -39,6 +39,21 @@ class ActionError(HRCError, ValueError):
     the agent, the expected shape and what was given."""
 
 
+class ResetNeededError(HRCError, RuntimeError):
+    """``step()`` with no episode running: before the first ``reset()``, or (:class:`EpisodeOverError`) after
+    the episode ended. The message says to call ``reset()``."""
+
+
+class EpisodeOverError(ResetNeededError):
+    """``step()`` after the episode ended (terminated or truncated); the message gives the step and the
+    cause, and says to call ``reset()``."""
+
+
+class EnvClosedError(HRCError, RuntimeError):
+    """A call on an env after its ``close()`` (which released its physics server); make a new env.
+    ``close()`` itself may be called again."""
+
+
 class ControllerError(HRCError, RuntimeError):
     """The whole-body controller could not produce a command (e.g. the QP failed)."""
 

@@ -17,7 +17,7 @@ from hrc_bench.cognition.base import AgentView
 from hrc_bench.cognition.replan import CognitionLayer
 from hrc_bench.control import command as C
 from hrc_bench.env.config import EnvConfig
-from hrc_bench.errors import UnknownNameError
+from hrc_bench.errors import EnvClosedError, EpisodeOverError, ResetNeededError, UnknownNameError
 from hrc_bench.humans.base import PartnerContext
 from hrc_bench.scenario import Pose2D, ScenarioSpec
 from hrc_bench.task import action as A
@@ -71,7 +71,11 @@ class _Tracks:
 
 
 class HRCCore:
-    """One scenario world. ``step`` takes actions for both agents (a ∈ [-1, 1]^11 each)."""
+    """One scenario world. ``step`` takes actions for both agents (a ∈ [-1, 1]^11 each).
+
+    Life cycle: ``reset()`` starts an episode; ``step()`` before it raises ``ResetNeededError``, after the
+    episode ended ``EpisodeOverError``; after ``close()`` every call but ``close()`` raises ``EnvClosedError``.
+    """
 
     def __init__(self, scenario_id: str, human: str = "follower", human_params: dict | None = None,
                  anchors: str = "oracle", config=None, gui: bool = False, partner_id: str | None = None):
@@ -96,6 +100,8 @@ class HRCCore:
         self.g1_grasps: list[SpringGrasp] = []
         self.closed = False
         self._fresh = True
+        self.started = False  # an episode was reset; self.done tells whether it has ended
+        self.done, self.steps, self.failure = False, 0, None
 
     def _build_world(self) -> None:
         """(Re)build the PyBullet world. PyBullet keeps solver warm-start state that ``restoreState`` does not
@@ -114,6 +120,7 @@ class HRCCore:
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None, options: dict | None = None) -> dict[str, np.ndarray]:
+        self.require_open("reset()")
         options = dict(options or {})  # the one option read is "start_perturbation"; others are ignored
         self.rng = np.random.default_rng(seed)
         spec = self.spec
@@ -179,7 +186,29 @@ class HRCCore:
         obj = self.obj.state()
         self.reward.reset(self.cognition.path, obj.pos[:2])
         self._obs_cache = self._observe(obj, views)
+        self.started = True
         return self._obs_cache
+
+    # ------------------------------------------------------------------ life cycle
+    def require_open(self, call: str) -> None:
+        """Raise :class:`EnvClosedError` if ``close()`` was called; ``call`` names the attempt (``"step()"``)."""
+        if self.closed:
+            raise EnvClosedError(f"{call} on a closed {self.scenario_id} env: close() released its physics "
+                                 "server; make a new env (gymnasium.make / hrc_bench.parallel_env)")
+
+    def require_reset(self, call: str) -> None:
+        """:meth:`require_open`, then :class:`ResetNeededError` if no episode was ever reset."""
+        self.require_open(call)
+        if not self.started:
+            raise ResetNeededError(f"{call} before reset(); call reset() to start an episode")
+
+    def require_running(self, call: str = "step()") -> None:
+        """:meth:`require_reset`, then :class:`EpisodeOverError` if the episode has ended."""
+        self.require_reset(call)
+        if self.done:
+            end = "truncated" if self.failure == "timeout" else "terminated"
+            raise EpisodeOverError(f"{call} after the episode ended ({end}: {self.failure or 'success'}) at step "
+                                   f"{self.steps}; call reset() to start a new episode")
 
     def _still_command(self, agent: str) -> np.ndarray:
         u = C.zeros()
@@ -279,8 +308,7 @@ class HRCCore:
         (``task.action.validate_actions``, which the APIs apply; the core does not validate again); a missing
         agent uses its scripted model (the human: the partner model; the G1: a = 0). Returns obs, reward,
         terminated, truncated, info."""
-        if self.done:
-            raise RuntimeError("step() called after the episode ended; call reset()")
+        self.require_running("step()")
         assert all(a in AGENTS and v.shape == (C.DIM,) for a, v in actions.items()), \
             "HRCCore.step takes actions validated by hrc_bench.task.action.validate_actions"
         acts = dict(actions)
@@ -424,10 +452,12 @@ class HRCCore:
     # ------------------------------------------------------------------ misc
     def render_rgb(self) -> np.ndarray:
         from hrc_bench.world.camera import third_person
+        self.require_open("render()")
         return third_person(self)
 
     def describe(self) -> dict:
         import importlib.metadata as md
+        self.require_open("describe()")
         versions = {}
         for dist in ("hrc-bench", "pybullet", "pin", "osqp", "gymnasium", "pettingzoo", "numpy", "example-robot-data"):
             try:

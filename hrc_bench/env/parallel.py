@@ -20,6 +20,10 @@ class HRCParallelEnv(ParallelEnv):
 
     learners: the agents exposed to the caller (``possible_agents``); any agent left out is driven inside the
     env — the human by the partner model ``human``, the G1 by a = 0 (the nominal controller).
+
+    Life cycle: ``agents`` is empty before ``reset()`` and once the episode has ended; ``step()`` then raises
+    ``ResetNeededError`` / ``EpisodeOverError`` (both say to call ``reset()``), whatever the actions. After
+    ``close()``, ``reset``/``step``/``render``/``state``/``describe`` raise ``EnvClosedError``.
     """
 
     metadata = {"name": "hrc_bench_v0", "render_modes": list(RENDER_MODES), "render_fps": 2}
@@ -59,6 +63,7 @@ class HRCParallelEnv(ParallelEnv):
         """``actions``: one action (11,) for each agent in ``agents``, read by the action rule
         (:func:`hrc_bench.task.action.validate_actions`: ``ActionError`` for NaN/inf or a wrong shape,
         ``UnknownNameError`` for an agent that is not acting; values outside [-1, 1] are clipped)."""
+        self.core.require_running("step()")  # before the actions: with no episode, no agent is acting
         obs, rew, term, trunc, info = self.core.step(validate_actions(actions, self.agents))
         out = ({a: obs[a] for a in self.agents}, {a: float(rew) for a in self.agents},
                {a: bool(term) for a in self.agents}, {a: bool(trunc) for a in self.agents},
@@ -68,6 +73,7 @@ class HRCParallelEnv(ParallelEnv):
         return out
 
     def render(self):
+        self.core.require_open("render()")
         if self.render_mode == "rgb_array":
             return self.core.render_rgb()
         return None
@@ -80,5 +86,6 @@ class HRCParallelEnv(ParallelEnv):
 
     def state(self) -> np.ndarray:
         """Global state for centralised critics: both agents' current observations, g1 then human."""
+        self.core.require_reset("state()")
         obs = self.core._obs_cache
         return np.concatenate([obs["g1"], obs["human"]])
