@@ -62,14 +62,19 @@ def test_rgb_array_render_headless():
 
 
 def test_episode_ends_with_metrics_and_a_cause():
+    """The leader pulls the OSP box to the goal: success at the 6th step (12 s at 0.5 Hz), judged once, in info."""
     env = gymnasium.make("HRC-S11-v0", human="leader", anchors="straight", config={"policy_hz": 0.5})
     env.reset(seed=0)
     for _ in range(40):
         _, _, term, trunc, info = env.step(np.zeros(11, np.float32))
         if term or trunc:
             break
-    assert term or trunc
+    spec = env.unwrapped.core.spec
+    assert term and not trunc
     ep = info["episode"]
-    assert ep["success"] or ep["failure"] in ("drop", "tilt", "collision", "balance", "timeout", "physics")
-    assert ep["duration_s"] > 0 and ep["tilt_rate_deg_s"] is None  # OSP: tilt rate undefined
+    assert ep["success"] is True and ep["failure"] is None and ep["drop"] is False
+    assert info["success"] is True and info["failure"] is None
+    assert ep["steps"] == 6 and ep["duration_s"] == 12.0
+    assert ep["final_pos_error_m"] <= spec.goal_pos_tol and ep["final_yaw_error_deg"] <= np.degrees(spec.goal_yaw_tol)
+    assert ep["tilt_rate_deg_s"] is None and ep["max_tilt_deg"] is None  # OSP: nothing carried, tilt undefined
     env.close()
