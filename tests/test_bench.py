@@ -41,8 +41,30 @@ def test_quick_bench_fills_every_field(tmp_path):
     assert [t["key"] for t in rec["targets"]] == [t.key for t in TARGETS]
     bad = [(p, v) for p, v in _numbers(rec) if not math.isfinite(v)]
     assert not bad, bad
-    table = format_table(rec)
-    assert "PASS" in table or "MISS" in table
+    _table_agrees_with_the_json(rec)
+
+
+def _table_agrees_with_the_json(rec):
+    """Each target's verdict judges the figure the JSON holds, and the printed table shows that figure."""
+    per = rec["env"]["per_scenario"]
+    assert rec["env"]["min_real_time_factor"] == min(v["real_time_factor"] for v in per.values())
+    assert rec["env"]["max_ratio_env_to_raw"] == max(v["ratio_env_to_raw"] for v in per.values())
+    ev = rec["evaluation"]["by_workers"]
+    assert math.isclose(rec["evaluation"]["scaling"], ev["2"]["episodes_per_min"] / ev["1"]["episodes_per_min"])
+    table = format_table(rec).splitlines()
+    for sid, v in per.items():
+        assert math.isclose(v["raw_steps_per_s"], 1e6 / v["raw_step_us"]), sid
+        assert f"| {sid} | {v['raw_step_us']:.0f} | {v['env_step_ms']:.0f} | {v['physics_steps_per_s']:.0f} | " \
+               f"{v['real_time_factor']:.1f} | {v['ratio_env_to_raw']:.2f} |" in table
+    for t, v in zip(TARGETS, rec["targets"]):
+        figure = rec
+        for k in t.key.split("."):
+            figure = figure[k]
+        assert v["value"] == figure, t.key
+        assert v["pass"] == (figure >= t.value if t.op == ">=" else figure <= t.value), t.key
+        assert (v["gap_factor"] is None) == v["pass"], t.key
+        row = [line for line in table if line.startswith(f"| {t.label} |")]
+        assert len(row) == 1 and f"| {figure:.4g} | {'PASS' if v['pass'] else 'MISS'}" in row[0], (t.key, row)
 
 
 def test_bench_command_is_registered(capsys):

@@ -27,7 +27,19 @@ def test_builtin_plugins_load_through_entry_points():
         assert items, f"no plugins registered in {group}"
         for name, err in items.items():
             assert err is None, f"{group}:{name} failed: {err}"
-    assert len(plugins.names("scenarios")) == 9
+    builtin = _builtin_entry_points()
+    assert len(builtin["scenarios"]) == 9
+    for group, names in builtin.items():  # at least the built-ins: an installed third-party plugin may add more
+        assert set(names) <= set(plugins.names(group)), f"{group}: built-ins not registered: {set(names) - set(plugins.names(group))}"
+
+
+def _builtin_entry_points() -> dict[str, list[str]]:
+    """The names setup.cfg registers in each plugin group (the built-ins)."""
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "setup.cfg")
+    eps = cfg["options.entry_points"]
+    return {short: [line.split("=")[0].strip() for line in eps[group].strip().splitlines()]
+            for short, group in plugins.GROUPS.items()}
 
 
 def test_cli_list_names_each_group():

@@ -6,21 +6,24 @@ from hrc_bench import plugins
 from hrc_bench.scenario import CATEGORIES
 
 IDS = plugins.names("scenarios")
+BUILTIN = [f"HRC-S{i}{j}-v0" for i in (1, 2, 3) for j in (1, 2, 3)]
 
 
 def spec(sid):
     return plugins.load("scenarios", sid)
 
 
-def test_nine_scenarios_three_per_category():
-    cats = [spec(s).category for s in IDS]
-    assert sorted(IDS) == [f"HRC-S{i}{j}-v0" for i in (1, 2, 3) for j in (1, 2, 3)]
+def test_nine_builtin_scenarios_three_per_category():
+    """The built-ins are registered (a third-party plugin may add more) and split 3-3-3 by category."""
+    assert set(BUILTIN) <= set(IDS), sorted(set(BUILTIN) - set(IDS))
+    cats = [spec(s).category for s in BUILTIN]
     assert all(cats.count(c) == 3 for c in CATEGORIES)
+    assert [spec(s).category for s in BUILTIN[::3]] == list(CATEGORIES)  # S1x, S2x, S3x in CATEGORIES' order
 
 
 @pytest.mark.parametrize("sid", IDS)
 def test_dimensions_are_realistic(sid):
-    s = spec(s=sid) if False else spec(sid)
+    s = spec(sid)
     assert s.time_limit > 0 and 0 < s.goal_pos_tol <= 0.5
     if s.category == "SLH":
         assert 2.5 <= s.object.size[0] <= 3.5  # "~3 m long object"
