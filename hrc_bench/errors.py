@@ -34,7 +34,24 @@ class PluginLoadError(HRCError):
 
 
 class ActionError(HRCError, ValueError):
-    """An action with the wrong shape, dtype or a non-finite value."""
+    """An action that breaks the action rule (``hrc_bench.task.action.validate``): not numeric, not of shape
+    (11,), or holding a NaN or inf; or a step's actions that are not one per acting agent. The message names
+    the agent, the expected shape and what was given."""
+
+
+class ResetNeededError(HRCError, RuntimeError):
+    """``step()`` with no episode running: before the first ``reset()``, or (:class:`EpisodeOverError`) after
+    the episode ended. The message says to call ``reset()``."""
+
+
+class EpisodeOverError(ResetNeededError):
+    """``step()`` after the episode ended (terminated or truncated); the message gives the step and the
+    cause, and says to call ``reset()``."""
+
+
+class EnvClosedError(HRCError, RuntimeError):
+    """A call on an env after its ``close()`` (which released its physics server); make a new env.
+    ``close()`` itself may be called again."""
 
 
 class ControllerError(HRCError, RuntimeError):

@@ -9,6 +9,7 @@ from pettingzoo import ParallelEnv
 
 from hrc_bench.env.core import AGENTS, HRCCore
 from hrc_bench.errors import UnknownNameError
+from hrc_bench.task.action import validate_actions
 from hrc_bench.task.observation import DIM
 
 RENDER_MODES = ("human", "rgb_array")
@@ -19,6 +20,10 @@ class HRCParallelEnv(ParallelEnv):
 
     learners: the agents exposed to the caller (``possible_agents``); any agent left out is driven inside the
     env — the human by the partner model ``human``, the G1 by a = 0 (the nominal controller).
+
+    Life cycle: ``agents`` is empty before ``reset()`` and once the episode has ended; ``step()`` then raises
+    ``ResetNeededError`` / ``EpisodeOverError`` (both say to call ``reset()``), whatever the actions. After
+    ``close()``, ``reset``/``step``/``render``/``state``/``describe`` raise ``EnvClosedError``.
     """
 
     metadata = {"name": "hrc_bench_v0", "render_modes": list(RENDER_MODES), "render_fps": 2}
@@ -55,13 +60,11 @@ class HRCParallelEnv(ParallelEnv):
         return {a: obs[a] for a in self.agents}, {a: dict(info) for a in self.agents}
 
     def step(self, actions):
-        missing = [a for a in self.agents if a not in actions]
-        if missing:
-            raise ValueError(f"actions missing for agents {missing}; expected one for each of {self.agents}")
-        extra = [a for a in actions if a not in self.agents]
-        if extra:
-            raise UnknownNameError("acting agent", extra[0], self.agents)
-        obs, rew, term, trunc, info = self.core.step(dict(actions))
+        """``actions``: one action (11,) for each agent in ``agents``, read by the action rule
+        (:func:`hrc_bench.task.action.validate_actions`: ``ActionError`` for NaN/inf or a wrong shape,
+        ``UnknownNameError`` for an agent that is not acting; values outside [-1, 1] are clipped)."""
+        self.core.require_running("step()")  # before the actions: with no episode, no agent is acting
+        obs, rew, term, trunc, info = self.core.step(validate_actions(actions, self.agents))
         out = ({a: obs[a] for a in self.agents}, {a: float(rew) for a in self.agents},
                {a: bool(term) for a in self.agents}, {a: bool(trunc) for a in self.agents},
                {a: dict(info) for a in self.agents})
@@ -70,6 +73,7 @@ class HRCParallelEnv(ParallelEnv):
         return out
 
     def render(self):
+        self.core.require_open("render()")
         if self.render_mode == "rgb_array":
             return self.core.render_rgb()
         return None
@@ -82,5 +86,6 @@ class HRCParallelEnv(ParallelEnv):
 
     def state(self) -> np.ndarray:
         """Global state for centralised critics: both agents' current observations, g1 then human."""
+        self.core.require_reset("state()")
         obs = self.core._obs_cache
         return np.concatenate([obs["g1"], obs["human"]])
