@@ -1,4 +1,4 @@
-"""Statistics of the benchmark, from library implementations (scipy.stats), never hand-rolled.
+"""Statistics of the benchmark: scipy where scipy has the method, a few documented lines where it does not.
 
 - SR: successes / episodes, with a Wilson score 95 % interval (``scipy.stats.binomtest(k, n)
   .proportion_ci(method="wilson")``). Episodes that ended in an error count as failures.
@@ -13,13 +13,28 @@
   sample per scenario (that scenario's per-seed SRs) with ``paired=False``, so it resamples seeds
   independently within each scenario, and the statistic pools the resampled scenarios into one IQM
   (percentile method, 95 %, 2000 resamples, fixed rng) — the stratified bootstrap of Agarwal et al. 2021.
+
+Statistics v2 — comparisons. Every agent plays the same manifest, and outcomes are strongly clustered by
+partner, so agents are compared *paired*, episode by episode, and intervals resample partners:
+
+- :func:`pair_episodes` matches two records' episodes by ``EPISODE_KEY``.
+- :func:`mcnemar_exact`: exact McNemar test on the discordant pairs (``scipy.stats.binomtest``).
+- :func:`partner_bootstrap` / :func:`partner_bootstrap_ci`: two-stage cluster bootstrap (partners, then a
+  partner's episodes) of a mean — an SR, or ΔSR = SR_A − SR_B of paired outcomes (:func:`paired_delta_ci`);
+  :func:`macro_sr_ci`: the mean of per-partner-model SRs, resampled within each model.
+- :func:`holm`: Holm step-down adjustment of a family of p-values.
+- :func:`probability_of_improvement`: P(A > B) over training seeds, averaged over scenarios (rliable).
+- :func:`mdd_paired`, :func:`mdd_unpaired`: the smallest ΔSR a protocol detects at 80 % power.
+- :func:`performance_profile`: the fraction of (seed, scenario) SRs ≥ τ.
 """
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 import numpy as np
+from scipy import optimize
 from scipy import stats as st
 
 CARRIED_CATEGORIES = ("SCT", "SLH")
@@ -123,3 +138,225 @@ def iqm_stratified_ci(sr: np.ndarray, confidence: float = CONFIDENCE, n_resample
     res = st.bootstrap(samples, statistic, n_resamples=n_resamples, paired=False, vectorized=True, axis=0,
                        confidence_level=confidence, method="percentile", rng=np.random.default_rng(seed))
     return iqm(sr), float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+# ------------------------------------------------------------------------------------ statistics v2: pairing
+ALPHA = 0.05
+POWER = 0.80
+N_RESAMPLES = 2000
+#: the fields that identify one manifest episode; two records share a manifest when their keys agree
+EPISODE_KEY = ("scenario_id", "episode", "partner_id", "seed")
+
+
+def succeeded(episode: dict) -> bool:
+    """An episode's outcome as SR counts it: a success that did not end in an error."""
+    return bool(episode.get("success")) and episode.get("error") is None
+
+
+def _keyed(episodes: Sequence[dict], name: str) -> dict[tuple, dict]:
+    out: dict[tuple, dict] = {}
+    for e in episodes:
+        k = tuple(e[f] for f in EPISODE_KEY)
+        if k in out:
+            raise ValueError(f"{name} holds episode {dict(zip(EPISODE_KEY, k))} twice; cannot pair")
+        out[k] = e
+    return out
+
+
+def pair_episodes(a_eps: Sequence[dict], b_eps: Sequence[dict]) -> list[tuple[dict, dict]]:
+    """``[(episode of A, the same episode of B)]``, matched by ``EPISODE_KEY``, in key order.
+
+    Raises ValueError when the two do not share a manifest: it names how many episodes of each side have no
+    partner on the other (and one example), or a key that appears twice on one side.
+    """
+    a, b = _keyed(a_eps, "A"), _keyed(b_eps, "B")
+    only_a, only_b = sorted(set(a) - set(b)), sorted(set(b) - set(a))
+    if only_a or only_b:
+        ex = dict(zip(EPISODE_KEY, (only_a or only_b)[0]))
+        raise ValueError(f"the two records do not share a manifest: {len(only_a)} of {len(a)} episodes of A and "
+                         f"{len(only_b)} of {len(b)} of B have no match (e.g. {ex})")
+    return [(a[k], b[k]) for k in sorted(a)]
+
+
+@dataclass(frozen=True)
+class McNemar:
+    """Exact McNemar test of paired binary outcomes.
+
+    n: pairs; b: pairs A won and B lost; c: pairs A lost and B won; p: two-sided exact p-value.
+    """
+    n: int
+    b: int
+    c: int
+    p: float
+
+
+def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> McNemar:
+    """Exact McNemar test: under H0 (equal SRs) each of the ``b + c`` discordant pairs goes either way with
+    probability 1/2, so ``p = binomtest(b, b + c, 0.5)`` two-sided; p = 1 without discordant pairs.
+
+    a, b: outcomes of A and B on the same episodes, shape (n,). Concordant pairs carry no information on the
+    difference. The test treats the pairs as independent.
+    """
+    x, y = np.asarray(a, dtype=bool), np.asarray(b, dtype=bool)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"need two outcome vectors of one length, got shapes {x.shape} and {y.shape}")
+    n10, n01 = int(np.sum(x & ~y)), int(np.sum(~x & y))
+    p = 1.0 if n10 + n01 == 0 else float(st.binomtest(n10, n10 + n01, 0.5).pvalue)
+    return McNemar(int(x.size), n10, n01, p)
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm step-down adjusted p-values, in the input order (family-wise error control, any dependence).
+
+    With the m p-values sorted, p_(1) ≤ … ≤ p_(m): adj_(i) = max_{j ≤ i} min(1, (m − j + 1)·p_(j)). Reject
+    H_(i) at level α when adj_(i) ≤ α.
+    """
+    p = np.asarray(pvalues, dtype=float)
+    if p.size == 0:
+        return []
+    order = np.argsort(p, kind="stable")
+    adj = np.minimum(1.0, np.maximum.accumulate((p.size - np.arange(p.size)) * p[order]))
+    out = np.empty_like(adj)
+    out[order] = adj
+    return [float(v) for v in out]
+
+
+# ------------------------------------------------------------------------ statistics v2: cluster bootstrap
+def partner_bootstrap(values: Sequence[float], clusters: Sequence, n_resamples: int = N_RESAMPLES,
+                      rng: np.random.Generator | None = None) -> np.ndarray:
+    """Two-stage cluster bootstrap distribution of the mean of ``values``, shape (n_resamples,).
+
+    Each resample draws as many clusters as there are, with replacement (stage 1), and, within each drawn
+    cluster, as many of its values as it holds, with replacement (stage 2); the statistic is the mean over
+    every value drawn. values: per-episode numbers (an outcome 0/1, or a paired difference −1/0/1);
+    clusters: per-episode cluster labels (the partner id). Resampling both stages adds the within-cluster
+    variation on top of the between-cluster one, so the spread is, if anything, slightly too wide
+    (Davison & Hinkley 1997, §3.8) — never the too-narrow spread of resampling episodes as if independent.
+    """
+    x = np.asarray(values, dtype=float)
+    labels = np.asarray(clusters)
+    if x.ndim != 1 or x.size == 0 or labels.shape != x.shape:
+        raise ValueError(f"need (n > 0,) values with one cluster label each, got {x.shape} and {labels.shape}")
+    rng = np.random.default_rng(0) if rng is None else rng
+    _, inv = np.unique(labels, return_inverse=True)
+    sizes = np.bincount(inv)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    by_cluster = x[np.argsort(inv, kind="stable")]            # values grouped cluster by cluster
+    pick = rng.integers(sizes.size, size=(n_resamples, sizes.size))           # stage 1: clusters
+    m = sizes[pick]                                                           # (R, k) sizes of the picks
+    within = np.floor(rng.random((n_resamples, sizes.size, sizes.max())) * m[..., None]).astype(int)
+    valid = np.arange(sizes.max()) < m[..., None]                            # stage 2: m draws per pick
+    drawn = by_cluster[np.where(valid, starts[pick][..., None] + within, 0)]
+    return np.where(valid, drawn, 0.0).sum(axis=(1, 2)) / m.sum(axis=1)
+
+
+def _percentile(dist: np.ndarray, confidence: float) -> tuple[float, float]:
+    lo, hi = np.quantile(dist, [(1 - confidence) / 2, (1 + confidence) / 2])
+    return float(lo), float(hi)
+
+
+def partner_bootstrap_ci(values: Sequence[float], clusters: Sequence, confidence: float = CONFIDENCE,
+                         n_resamples: int = N_RESAMPLES, seed: int = 0) -> tuple[float, float, float]:
+    """``(mean, low, high)``: the mean of ``values`` and its percentile interval from
+    :func:`partner_bootstrap` (fixed rng ``seed``). For outcomes 0/1 this is the partner-resampling interval
+    of an SR."""
+    dist = partner_bootstrap(values, clusters, n_resamples, np.random.default_rng(seed))
+    return (float(np.mean(np.asarray(values, dtype=float))),) + _percentile(dist, confidence)
+
+
+def paired_delta_ci(a: Sequence[bool], b: Sequence[bool], clusters: Sequence, confidence: float = CONFIDENCE,
+                    n_resamples: int = N_RESAMPLES, seed: int = 0) -> tuple[float, float, float]:
+    """``(ΔSR, low, high)`` with ΔSR = SR_A − SR_B over paired episodes (a fraction), its interval from the
+    two-stage partner bootstrap of the per-pair differences (a pair is resampled whole, so the pairing is
+    kept). a, b: outcomes of A and B on the same episodes; clusters: each pair's partner id."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return partner_bootstrap_ci(d, clusters, confidence, n_resamples, seed)
+
+
+def macro_sr_ci(outcomes: Sequence[bool], clusters: Sequence, models: Sequence, confidence: float = CONFIDENCE,
+                n_resamples: int = N_RESAMPLES, seed: int = 0) -> tuple[float, float, float, int]:
+    """``(macro SR, low, high, models)``: the mean over partner models of each model's SR — every model
+    weighs the same, whatever its episode count — with a stratified interval: within each model its partners
+    (clusters) and their episodes are resampled (:func:`partner_bootstrap`), and the resampled model SRs are
+    averaged. outcomes, clusters (partner ids) and models (each episode's partner model) are per episode."""
+    y, c, mdl = np.asarray(outcomes, dtype=float), np.asarray(clusters), np.asarray(models)
+    rng = np.random.default_rng(seed)
+    names = sorted(set(mdl.tolist()))
+    point = float(np.mean([y[mdl == m].mean() for m in names]))
+    dist = np.mean([partner_bootstrap(y[mdl == m], c[mdl == m], n_resamples, rng) for m in names], axis=0)
+    return (point,) + _percentile(dist, confidence) + (len(names),)
+
+
+def independent_difference_ci(values_1: Sequence[float], clusters_1: Sequence, values_2: Sequence[float],
+                              clusters_2: Sequence, confidence: float = CONFIDENCE,
+                              n_resamples: int = N_RESAMPLES, seed: int = 0) -> tuple[float, float, float]:
+    """``(mean_1 − mean_2, low, high)`` for two *unpaired* samples (e.g. one agent on two partner splits):
+    each side is resampled by :func:`partner_bootstrap` on its own, and the interval is the percentile
+    interval of the differences."""
+    rng = np.random.default_rng(seed)
+    d = partner_bootstrap(values_1, clusters_1, n_resamples, rng) - partner_bootstrap(values_2, clusters_2,
+                                                                                      n_resamples, rng)
+    point = float(np.mean(np.asarray(values_1, dtype=float)) - np.mean(np.asarray(values_2, dtype=float)))
+    return (point,) + _percentile(d, confidence)
+
+
+# ------------------------------------------------------------------- statistics v2: seeds, power, profiles
+def probability_of_improvement(scores_a, scores_b) -> float:
+    """P(A > B) of Agarwal et al. 2021 (rliable): for each scenario j, the Mann-Whitney U statistic of A's
+    runs against B's (``scipy.stats.mannwhitneyu``: pairs with A > B, ties counting 1/2) divided by
+    n_A·n_B, so P(A_j > B_j) ∈ [0, 1]; then the mean over scenarios. 0.5 = no improvement either way.
+
+    scores_a: (runs_A, scenarios), scores_b: (runs_B, scenarios) — e.g. SR per training seed and scenario,
+    the columns in the same scenario order.
+    """
+    a, b = np.asarray(scores_a, dtype=float), np.asarray(scores_b, dtype=float)
+    if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1] or 0 in a.shape + b.shape:
+        raise ValueError(f"need (runs, scenarios) matrices with the same scenarios, got {a.shape} and {b.shape}")
+    per = [st.mannwhitneyu(a[:, j], b[:, j]).statistic / (a.shape[0] * b.shape[0]) for j in range(a.shape[1])]
+    return float(np.mean(per))
+
+
+def _z(alpha: float, power: float) -> tuple[float, float]:
+    return float(st.norm.ppf(1 - alpha / 2)), float(st.norm.ppf(power))
+
+
+def mdd_paired(n: int, discordance: float, alpha: float = ALPHA, power: float = POWER) -> float | None:
+    """Smallest |ΔSR| (a fraction) that ``n`` paired episodes detect with the given power, two-sided α, by
+    McNemar's test, at discordance rate ψ = (b + c)/n; None when no |ΔSR| ≤ ψ reaches the power.
+
+    Normal approximation (Connor 1987, Biometrics 43:207): n = (z_{1−α/2}·√ψ + z_{power}·√(ψ − Δ²))² / Δ²,
+    solved for Δ (``scipy.optimize.brentq``; the right side falls monotonically in Δ ∈ (0, ψ]).
+    """
+    psi = float(discordance)
+    if n <= 0 or not 0 < psi <= 1:
+        return None
+    za, zb = _z(alpha, power)
+    f = lambda d: d * np.sqrt(n) - (za * np.sqrt(psi) + zb * np.sqrt(max(psi - d * d, 0.0)))
+    return float(optimize.brentq(f, 1e-12, psi)) if f(psi) >= 0 else None
+
+
+def mdd_unpaired(n: int, sr: float, alpha: float = ALPHA, power: float = POWER) -> float | None:
+    """Smallest |ΔSR| (a fraction) that two *independent* samples of ``n`` episodes each detect with the given
+    power, two-sided α, around a mean SR ``sr`` (p_1,2 = sr ∓ Δ/2) — the comparison per-agent Wilson intervals
+    invite. Test: the two-proportion score (pooled z) test, the two-sample form of the score test whose
+    inversion is the Wilson interval; normal approximation (Fleiss, Statistical Methods for Rates and
+    Proportions, §4.2): n = (z_{1−α/2}·√(2p̄q̄) + z_{power}·√(p_1q_1 + p_2q_2))² / Δ², solved for Δ.
+    None when no Δ with both proportions in [0, 1] reaches the power.
+    """
+    p = float(sr)
+    top = 2 * min(p, 1 - p)
+    if n <= 0 or top <= 0:
+        return None
+    za, zb = _z(alpha, power)
+    f = lambda d: d * np.sqrt(n) - (za * np.sqrt(2 * p * (1 - p))
+                                    + zb * np.sqrt(max(2 * p * (1 - p) - d * d / 2, 0.0)))
+    return float(optimize.brentq(f, 1e-12, top)) if f(top) >= 0 else None
+
+
+def performance_profile(scores, taus) -> np.ndarray:
+    """Fraction of the scores (e.g. every (seed, scenario) SR) that are ≥ τ, for each τ in ``taus``; shape
+    ``(len(taus),)``, non-increasing in τ (the score distribution of Agarwal et al. 2021)."""
+    x = np.ravel(np.asarray(scores, dtype=float))
+    if x.size == 0:
+        raise ValueError("need at least one score")
+    return np.mean(x[None, :] >= np.asarray(taus, dtype=float)[:, None], axis=1)
