@@ -8,14 +8,21 @@ Outputs, all regenerated from the records (never edited by hand):
   has several, the Table IV ablation layout (records whose anchors are not ``oracle``, next to the same
   agents' oracle rows), one row per record (its SR, Γ, failure causes, git commit and engine digest: where
   each pooled figure comes from), and the list of invalid records with path and reason.
+- Statistics v2 (``stats_v2``): the overall SR of every agent with its partner-resampling interval and the
+  macro-average over partner models; the paired comparison of every learned agent (each training seed, and
+  its seeds pooled) with robot-script on the same episodes: b, c, ΔSR with its partner-bootstrap interval,
+  exact McNemar p, Holm-adjusted p, P(improvement), and the minimal detectable difference of the manifest.
 - ``leaderboard/index.html`` with ``leaderboard/plots/*.png`` (SR by category with interval error bars,
-  Γ and α̇ by scenario).
+  Γ and α̇ by scenario, the performance profile).
 
-Main tables use records with ``anchors == "oracle"``, ``split == "test"`` and ``complete == true``. Several
-records of one agent id (several training seeds) are pooled: SR over all their episodes, with the Wilson
-interval of the pool. If there are two records of the same agent, anchors and training seed, the newest
-(``created``) wins. Every text that comes from a record is HTML-escaped (in the Markdown too, where a
-``|`` would also break the table).
+Records on a training split (``TRAINING_SPLITS``) are refused; every other partner split is an evaluation
+split. The statistics v2 sections show every split side by side (a record is only ever paired with records of
+its own split) and the gap between splits; the Table III–IV layouts show the first split in name order.
+Main tables use records with ``anchors == "oracle"`` and ``complete == true``. Several records of one agent
+id (several training seeds) are pooled: SR over all their episodes, with the Wilson interval of the pool. If
+there are two records of the same agent, anchors, training seed and split, the newest (``created``) wins.
+Every text that comes from a record is HTML-escaped (in the Markdown too, where a ``|`` would also break the
+table).
 """
 from __future__ import annotations
 
@@ -34,6 +41,9 @@ from hrc_bench.evaluation.log import atomic_write_text
 
 CATEGORY_ORDER = ("OSP", "SCT", "SLH")
 SCRIPT_PREFIX = "robot-script"
+#: partner splits agents are trained with: a record on one is not an evaluation result, and the board refuses it.
+#: Every other split is shown, each on its own (a record is only compared with records of its split).
+TRAINING_SPLITS = ("train",)
 
 
 def esc(text) -> str:
@@ -62,8 +72,9 @@ def collect(folder: str | Path) -> Report:
         except ResultFileError as exc:
             rep.bad.append((rel, str(exc).removeprefix(f"{path}: ")))
             continue
-        if r["split"] != "test":
-            rep.bad.append((rel, f"split is {r['split']!r}; the leaderboard takes test-split records only"))
+        if r["split"] in TRAINING_SPLITS:
+            rep.bad.append((rel, f"split is {r['split']!r}, a training split; the leaderboard takes evaluation "
+                                 "splits only"))
             continue
         if not r["complete"]:
             rep.bad.append((rel, "incomplete run (not every manifest episode is in the record)"))
@@ -75,7 +86,7 @@ def collect(folder: str | Path) -> Report:
 def _dedupe(recs: list[dict]) -> list[dict]:
     best: dict[tuple, dict] = {}
     for r in recs:
-        k = (r["agent"]["id"], r["anchors"], r["agent"].get("train_seed"))
+        k = (r["agent"]["id"], r["anchors"], r["agent"].get("train_seed"), r["split"])
         if k not in best or r["created"] > best[k]["created"]:
             best[k] = r
     return list(best.values())
@@ -227,6 +238,236 @@ def _tables(recs: list[dict]) -> dict:
             "partners": partner_rows, "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
 
 
+# --------------------------------------------------------------------------------------- statistics v2
+def _seed_order(r: dict) -> tuple:
+    s = r["agent"].get("train_seed")
+    return (s is None, s or 0)
+
+
+def _splits(recs: list[dict]) -> list[str]:
+    """The evaluation splits the records hold, in name order (the first is the one the Table III–IV layouts show)."""
+    return sorted({r["split"] for r in recs})
+
+
+def _baseline(groups: dict[tuple[str, str], list[dict]]) -> str | None:
+    """The robot-script agent id among the oracle groups (the first in name order), or None."""
+    ids = [a for a, anchors in groups if anchors == "oracle" and a.startswith(SCRIPT_PREFIX)
+           and not _is_learned(groups[(a, anchors)])]
+    return sorted(ids)[0] if ids else None
+
+
+def _episode_arrays(recs: list[dict]) -> tuple[list[bool], list[str], list[str]]:
+    """Per episode of the records: outcome, partner id (the cluster) and partner model."""
+    y, cl, models = [], [], []
+    for r in recs:
+        for e in r["episodes"]:
+            y.append(stats.succeeded(e))
+            cl.append(e["partner_id"])
+            models.append((r.get("partners", {}).get(e["partner_id"]) or {}).get("model", "unknown"))
+    return y, cl, models
+
+
+def _sr_matrix(recs: list[dict], sids: list[str]) -> np.ndarray:
+    """(records, scenarios) SRs from each record's aggregates, records in training-seed order."""
+    return np.array([[r["aggregates"]["scenarios"][s]["sr"] for s in sids] for r in sorted(recs, key=_seed_order)])
+
+
+@dataclass
+class PairedRow:
+    """One row of the paired comparison: an agent's records (one seed, or its seeds stacked) against the
+    baseline's same episodes. delta: (ΔSR, low, high) as fractions; poi: P(improvement) or None."""
+    split: str
+    agent: str
+    seeds: str
+    pooled: bool
+    mc: stats.McNemar
+    sr: float
+    sr_base: float
+    delta: tuple[float, float, float]
+    poi: float | None
+    p_holm: float = float("nan")
+
+
+def _paired_row(split, agent, recs, base, poi) -> PairedRow:
+    """Stack the pairs of every record in ``recs`` with the baseline record ``base``; ValueError when one does
+    not share the baseline's manifest."""
+    pairs = [pr for r in recs for pr in stats.pair_episodes(r["episodes"], base["episodes"])]
+    a = [stats.succeeded(x) for x, _ in pairs]
+    b = [stats.succeeded(y) for _, y in pairs]
+    seeds = ", ".join("--" if r["agent"].get("train_seed") is None else str(r["agent"]["train_seed"]) for r in recs)
+    return PairedRow(split, agent, seeds, len(recs) > 1, stats.mcnemar_exact(a, b), float(np.mean(a)),
+                     float(np.mean(b)), stats.paired_delta_ci(a, b, [x["partner_id"] for x, _ in pairs]), poi)
+
+
+def paired_comparison(recs: list[dict]) -> dict:
+    """The learned agents against robot-script, split by split, on the episodes they share.
+
+    Returns ``{"rows": [PairedRow], "notes": [text], "mdd": [text], "baselines": {split: agent id}}``. Per
+    learned (agent, split): one row per training seed, and, with ≥ 2 seeds that share the baseline's episodes,
+    a pooled row stacking their pairs (the baseline's episode is reused once per seed) with P(improvement)
+    over the seeds. Holm's adjustment runs over every row of every split (one family). A record that does not
+    share the baseline's manifest is a note, not a row. ``mdd``: per split, the minimal detectable difference
+    for one seed's N = the baseline's episodes at the discordance the per-seed rows show.
+    """
+    rows, notes, mdd, baselines = [], [], [], {}
+    for split in _splits(recs):
+        groups = _groups([r for r in recs if r["split"] == split and r["anchors"] == "oracle"])
+        base_id = _baseline(groups)
+        if base_id is None:
+            notes.append(f"split {split}: no robot-script record with oracle anchors, so nothing to pair against.")
+            continue
+        base_group = sorted(groups[(base_id, "oracle")], key=_seed_order)
+        base = base_group[0]
+        baselines[split] = base_id
+        if len(base_group) > 1:
+            notes.append(f"split {split}: {base_id} has {len(base_group)} records; paired against the first "
+                         f"(training seed {base['agent'].get('train_seed')}).")
+        base_sids = sorted(base["aggregates"]["scenarios"])
+        for agent in _order(a for a, _ in groups):
+            group = sorted(groups[(agent, "oracle")], key=_seed_order)
+            if not _is_learned(group):
+                continue
+            ok, seed_rows = [], []
+            for r in group:
+                try:
+                    seed_rows.append(_paired_row(split, agent, [r], base, None))
+                    ok.append(r)
+                except ValueError as exc:
+                    notes.append(f"{agent}, training seed {r['agent'].get('train_seed')}, split {split}: no paired "
+                                 f"comparison with {base_id} — {exc}.")
+            if len(ok) > 1:
+                poi = stats.probability_of_improvement(_sr_matrix(ok, base_sids), _sr_matrix([base], base_sids))
+                rows.append(_paired_row(split, agent, ok, base, poi))
+            rows += seed_rows
+        singles = [r for r in rows if r.split == split and not r.pooled]
+        if singles:
+            n, psi = len(base["episodes"]), sum(r.mc.b + r.mc.c for r in singles) / sum(r.mc.n for r in singles)
+            sr_mean = float(np.mean([(r.sr + r.sr_base) / 2 for r in singles]))
+            d_pair, d_unpair = stats.mdd_paired(n, psi), stats.mdd_unpaired(n, sr_mean)
+            fmt = lambda d: "not reached" if d is None else f"±{100 * d:.1f} pp"
+            mdd.append(f"Minimal detectable difference, split {split}: one seed on the shared manifest (N = {n} "
+                       f"paired episodes), 80 % power, two-sided α = {stats.ALPHA}: paired (McNemar, normal "
+                       f"approximation) at the observed discordance ψ = (b + c)/n = {psi:.3f}: {fmt(d_pair)}; "
+                       f"unpaired (two independent samples of {n}, the comparison Wilson intervals invite) at "
+                       f"SR {100 * sr_mean:.1f} %: {fmt(d_unpair)}.")
+    for r, h in zip(rows, stats.holm([r.mc.p for r in rows])):
+        r.p_holm = h
+    return {"rows": rows, "notes": notes, "mdd": mdd, "baselines": baselines}
+
+
+def _p_cell(p: float) -> str:
+    return f"{p:.3f}" if p >= 0.01 else f"{p:.2e}"
+
+
+def _pp_ci(v: tuple[float, float, float], signed: bool = False) -> str:
+    f = "{:+.1f}" if signed else "{:.1f}"
+    return f"{f.format(100 * v[0])} [{f.format(100 * v[1])}, {f.format(100 * v[2])}]"
+
+
+def paired_head(multi_split: bool) -> list[str]:
+    return (["Split"] if multi_split else []) + [
+        "Agent", "Train seeds", "Paired episodes", "b (agent won, script lost)", "c (agent lost, script won)",
+        "ΔSR (pp, partner-bootstrap 95 %)", "McNemar p (exact)", "Holm p", "P(improvement)"]
+
+
+def paired_cells(rows: list[PairedRow], multi_split: bool) -> list[list[str]]:
+    return [([esc(r.split)] if multi_split else []) + [
+        esc(r.agent) + (" (pooled)" if r.pooled else ""), esc(r.seeds), str(r.mc.n), str(r.mc.b), str(r.mc.c),
+        _pp_ci(r.delta, signed=True), _p_cell(r.mc.p), _p_cell(r.p_holm),
+        "--" if r.poi is None else f"{r.poi:.2f}"] for r in rows]
+
+
+def paired_verdict(rows: list[PairedRow]) -> str:
+    """One sentence naming the rows where the test (Holm-adjusted, 5 %) finds a difference, or none."""
+    sig = [r for r in rows if r.p_holm < stats.ALPHA]
+    if not rows:
+        return ""
+    if not sig:
+        return (f"No row differs from the baseline at Holm-adjusted p < {stats.ALPHA}: on these episodes no agent is "
+                "shown to be better or worse than robot-script.")
+    return (f"Rows with Holm-adjusted p < {stats.ALPHA}: " + "; ".join(
+        f"{esc(r.agent)} seeds {esc(r.seeds)} ({esc(r.split)}): ΔSR {100 * r.delta[0]:+.1f} pp" for r in sig) + ".")
+
+
+PAIRED_NOTE = ("Each learned agent's episodes are matched with robot-script's same episodes (scenario, episode, "
+               "partner, seed). b and c count the discordant pairs; McNemar's exact test is the binomial test of "
+               "b against b + c. It treats the pairs as independent: outcomes cluster by partner, and a pooled row "
+               "reuses each robot-script episode once per seed, so read its p as optimistic there. The ΔSR interval "
+               "resamples partners and then their episodes (two-stage cluster bootstrap, "
+               f"{stats.N_RESAMPLES} resamples, fixed seed) and is the clustering-aware figure; it is a per-row "
+               f"{100 * stats.CONFIDENCE:.0f} % interval, not adjusted for the number of rows. Holm's adjustment of "
+               "the p-values runs over every row of the table. P(improvement): per scenario, the share of (agent "
+               "seed, robot-script run) pairs the agent's SR wins (ties ½), averaged over scenarios; descriptive, "
+               "without an interval.")
+
+def overall_clustered(recs: list[dict]) -> dict:
+    """Per agent (oracle anchors, seeds pooled) and split: episodes, partners, SR with its Wilson interval (episodes
+    as if independent), its partner-resampling interval and the macro-average over partner models with its
+    interval; with several splits, the gap of each further split to the first with an unpaired interval.
+
+    Returns ``{"head": [...], "rows": [[cells]]}`` (cells escaped)."""
+    splits = _splits(recs)
+    by_split = {s: _groups([r for r in recs if r["split"] == s and r["anchors"] == "oracle"]) for s in splits}
+    ids = _order({a for g in by_split.values() for a, _ in g})
+    multi = len(splits) > 1
+    pre = (lambda s: f"{s}: ") if multi else (lambda s: "")
+    head = ["Agent"]
+    for s in splits:
+        head += [pre(s) + "Episodes", pre(s) + "Partners", pre(s) + "SR (Wilson 95 %, episodes as independent)",
+                 pre(s) + "SR (partner-resampling 95 %)", pre(s) + "Macro SR over partner models (95 %)"]
+    head += [f"Gap {splits[0]} − {s} (pp, 95 %)" for s in splits[1:]]
+    rows = []
+    for a in ids:
+        cells, arrays = [esc(a)], {}
+        for s in splits:
+            g = by_split[s].get((a, "oracle"))
+            if not g:
+                cells += ["--"] * 5
+                continue
+            y, cl, models = _episode_arrays(g)
+            arrays[s] = (y, cl)
+            lo, hi = stats.wilson_interval(sum(y), len(y))
+            sr = stats.partner_bootstrap_ci(y, cl)
+            macro = stats.macro_sr_ci(y, cl, models)
+            cells += [str(len(y)) + (f" ({len(g)} seeds)" if len(g) > 1 else ""), str(len(set(cl))),
+                      _pp_ci((sum(y) / len(y), lo, hi)), _pp_ci(sr), _pp_ci(macro[:3]) + f" ({macro[3]} models)"]
+        for s in splits[1:]:
+            if splits[0] in arrays and s in arrays:
+                cells.append(_pp_ci(stats.independent_difference_ci(*arrays[splits[0]], *arrays[s]), signed=True))
+            else:
+                cells.append("--")
+        rows.append(cells)
+    return {"head": head, "rows": rows}
+
+
+OVERALL_NOTE = ("The Wilson interval treats every episode as independent; outcomes cluster strongly by partner, so "
+                "the partner-resampling interval (partners resampled, then each partner's episodes; "
+                f"{stats.N_RESAMPLES} resamples, fixed seed) is the honest one for the overall SR. The macro SR "
+                "weighs every partner model the same; its interval resamples partners within each model, so it "
+                "holds the set of partner models fixed (given these models), while in the partner-resampling "
+                "interval which models appear varies too.")
+SPLIT_GAP_NOTE = ("A gap compares different partners (unpaired): each split is resampled on its own and the "
+                  "interval is that of the differences.")
+
+
+def profiles(recs: list[dict]) -> dict[str, list[float]]:
+    """``{label: every (seed, scenario) SR}`` per agent (oracle anchors) and split, for the performance profile."""
+    splits = _splits(recs)
+    out = {}
+    for s in splits:
+        groups = _groups([r for r in recs if r["split"] == s and r["anchors"] == "oracle"])
+        for a in _order(a for a, _ in groups):
+            vals = [x["sr"] for r in groups[(a, "oracle")] for x in r["aggregates"]["scenarios"].values()]
+            out[a + (f" [{s}]" if len(splits) > 1 else "")] = vals
+    return out
+
+
+def stats_v2(recs: list[dict]) -> dict:
+    """Everything the 'Statistics v2' sections show, from the (deduplicated) records of every evaluation split."""
+    return {"splits": _splits(recs), "paired": paired_comparison(recs), "overall": overall_clustered(recs),
+            "profiles": profiles(recs)}
+
+
 IQM_HEAD = ["Agent", "Seeds", "Scenarios", "IQM SR", "Per seed (SR %)"]
 RECORDS_HEAD = ["Record", "Agent", "Train seed", "Anchors", "Episodes", "SR", "Γ (s)",
                 "Failures: timeout / collision / balance / other", "Commit", "Engine"]
@@ -266,18 +507,52 @@ def _md_table(head: list[str], rows: list[list[str]]) -> str:
     return "\n".join(out)
 
 
+def _splits_line(t: dict, n_records: int) -> str:
+    """The board's opening line: records, partner splits (which one the Table III–IV layouts show), anchors."""
+    splits = t["v2"]["splits"]
+    if len(splits) <= 1:
+        where = f"partner split `{esc(splits[0])}`" if splits else "no partner split"
+    else:
+        where = (f"partner splits {', '.join(f'`{esc(s)}`' for s in splits)}: the Table III–IV layouts show "
+                 f"`{esc(t['split'])}`; the statistics v2 sections show every split side by side")
+    return f"{n_records} valid record(s); {where}; oracle anchors unless stated."
+
+
+DESCRIPTIVE_NOTE = ("Per-scenario and per-category cells are descriptive: each Wilson interval treats its episodes as "
+                    "independent (they cluster by partner), and two agents' overlapping or disjoint intervals are "
+                    "not a test of one against the other — the paired comparison below is.")
+
+
+def _v2_markdown(v2: dict) -> list[str]:
+    """The statistics v2 sections of the README (overall SR with partner clustering, paired comparison)."""
+    pc, multi = v2["paired"], len(v2["splits"]) > 1
+    parts = ["## Overall SR with partner clustering (SR %, seeds pooled)", "",
+             _md_table(v2["overall"]["head"], v2["overall"]["rows"]), "", OVERALL_NOTE
+             + (" " + SPLIT_GAP_NOTE if multi else ""), "",
+             "## Paired comparison against robot-script", ""]
+    if pc["rows"]:
+        parts += [_md_table(paired_head(multi), paired_cells(pc["rows"], multi)), "", PAIRED_NOTE, "",
+                  paired_verdict(pc["rows"]), ""]
+    else:
+        parts += ["No learned agent shares episodes with a robot-script record, so there is no paired comparison.", ""]
+    parts += [esc(m) for m in pc["mdd"]] + ([""] if pc["mdd"] else [])
+    parts += [f"- {esc(m)}" for m in pc["notes"]] + ([""] if pc["notes"] else [])
+    return parts
+
+
 def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
     h = ["Category", "Scenario"] + t["heads"]
     parts = ["# hrc-bench leaderboard", "",
              "Generated by `hrc-bench leaderboard` from the result records in this folder "
              "(schema: [`schema.json`](schema.json); protocol: `docs/EVALUATION.md`). Do not edit by hand.", "",
-             f"{len(rep.records)} valid record(s); test-split partners; oracle anchors unless stated.", ""]
+             _splits_line(t, len(rep.records)), ""]
     if not t["ids"]:
         parts += ["No valid records with oracle anchors yet.", ""]
     else:
-        parts += ["## Success rate (SR %, Wilson 95 % interval) — layout of the paper's Table III", "",
+        parts += ["## Success rate (SR %, Wilson 95 % interval, descriptive) — layout of the paper's Table III", "",
                   _md_table(h + ["Arch. gain Δ"], t["sr"]), "",
-                  "Δ = mean SR of the learned agents ÷ robot-script SR − 1. Errors count as failures.", "",
+                  "Δ = mean SR of the learned agents ÷ robot-script SR − 1. Errors count as failures. "
+                  + DESCRIPTIVE_NOTE, ""] + _v2_markdown(t["v2"]) + [
                   "## Completion time Γ (s, mean ± std over successful episodes)", "", _md_table(h, t["gamma"]), "",
                   "## Object tilt rate α̇ (°/s, mean ± std over successful episodes; carried objects only)", "",
                   _md_table(h, t["tilt"]), "",
@@ -319,12 +594,28 @@ def _html_table(head: list[str], rows: list[list[str]]) -> str:
 
 def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     h = ["Category", "Scenario"] + t["heads"]
-    body = [f"<h1>hrc-bench leaderboard</h1><p>{len(rep.records)} valid record(s); test-split partners; "
-            "oracle anchors unless stated.</p>"]
+    spans = lambda text: re.sub(r"`([^`]*)`", r"<code>\1</code>", text)
+    body = [f"<h1>hrc-bench leaderboard</h1><p>{spans(_splits_line(t, len(rep.records)))}</p>"]
     if t["ids"]:
-        body += ["<h2>Success rate (SR %, Wilson 95 % interval)</h2>", _html_table(h + ["Arch. gain Δ"], t["sr"]),
-                 "<p>Δ = mean SR of the learned agents ÷ robot-script SR − 1.</p>",
-                 "<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),
+        v2, multi = t["v2"], len(t["v2"]["splits"]) > 1
+        pc = v2["paired"]
+        body += ["<h2>Success rate (SR %, Wilson 95 % interval, descriptive)</h2>",
+                 _html_table(h + ["Arch. gain Δ"], t["sr"]),
+                 f"<p>Δ = mean SR of the learned agents ÷ robot-script SR − 1. {esc(DESCRIPTIVE_NOTE)}</p>",
+                 "<h2>Overall SR with partner clustering</h2>",
+                 _html_table(v2["overall"]["head"], v2["overall"]["rows"]),
+                 f"<p>{esc(OVERALL_NOTE + (' ' + SPLIT_GAP_NOTE if multi else ''))}</p>",
+                 "<h2>Paired comparison against robot-script</h2>"]
+        if pc["rows"]:
+            body += [_html_table(paired_head(multi), paired_cells(pc["rows"], multi)), f"<p>{esc(PAIRED_NOTE)}</p>",
+                     f"<p>{paired_verdict(pc['rows'])}</p>"]
+        else:
+            body += ["<p>No learned agent shares episodes with a robot-script record, so there is no paired "
+                     "comparison.</p>"]
+        body += [f"<p>{esc(m)}</p>" for m in pc["mdd"]]
+        if pc["notes"]:
+            body += ["<ul>"] + [f"<li>{esc(m)}</li>" for m in pc["notes"]] + ["</ul>"]
+        body += ["<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),
                  "<h2>Object tilt rate α̇ (°/s)</h2>", _html_table(h, t["tilt"]),
                  "<h2>Success rate by partner model</h2>",
                  _html_table(["Partner model", "Episodes"] + t["heads"], t["partners"])]
@@ -352,7 +643,8 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
 
 
 def render_plots(t: dict, folder: Path) -> list[str]:
-    """SR by category (Wilson error bars), Γ and α̇ by scenario; returns paths relative to ``folder``."""
+    """SR by category (Wilson error bars), Γ and α̇ by scenario, and the performance profile (every split);
+    returns paths relative to ``folder``."""
     if not t["ids"]:
         return []
     import matplotlib
@@ -415,6 +707,25 @@ def render_plots(t: dict, folder: Path) -> list[str]:
             short_c = carried
             bars(short_c, *by_s("tilt_rate_mean", "tilt_rate_std"), "tilt_rate.png", "α̇ (°/s)",
                  "Object tilt rate, carried objects (mean ± std)")
+        prof = t.get("v2", {}).get("profiles", {})
+        if prof:  # performance profile: share of (seed, scenario) SRs ≥ τ
+            taus = np.linspace(0.0, 1.0, 201)
+            fig, ax = plt.subplots(figsize=(7, 3.6), dpi=100)
+            styles = ["-", "--", ":", "-."]
+            for i, (label, vals) in enumerate(prof.items()):
+                ax.step(100 * taus, stats.performance_profile(vals, taus), where="pre",
+                        label=f"{label} (n={len(vals)})", linestyle=styles[(i // 10) % len(styles)])
+            ax.set_xlabel("SR threshold τ (%)")
+            ax.set_ylabel("fraction of (seed, scenario) SRs ≥ τ")
+            ax.set_title("Performance profile (descriptive)")
+            ax.set_ylim(-0.02, 1.02)
+            ax.legend(fontsize=7)
+            fig.tight_layout()
+            tmp = out_dir / ".performance_profile.png.tmp.png"
+            fig.savefig(tmp)
+            plt.close(fig)
+            tmp.replace(out_dir / "performance_profile.png")
+            written.append("plots/performance_profile.png")
     return written
 
 
@@ -428,9 +739,11 @@ def manifest_mismatches(recs: list[dict]) -> list[tuple[str, dict[str, list[str]
 
     Rows of one table are only comparable when their episodes agree: the same (episode, partner, seed, start
     perturbation) list per scenario. The key is computed from the record's own episodes, so the manifest
-    index (which depends on which other scenarios ran in the same call) does not matter."""
+    index (which depends on which other scenarios ran in the same call) does not matter. Records of different
+    partner splits are never compared with each other (each split is its own set of rows); with several splits
+    the scenario is named ``"<scenario> (split <split>)"``."""
     import hashlib
-    by_sid: dict[str, dict[str, list[str]]] = {}
+    by_sid: dict[tuple[str, str], dict[str, list[str]]] = {}
     for r in recs:
         per: dict[str, list] = {}
         for e in r["episodes"]:
@@ -438,8 +751,11 @@ def manifest_mismatches(recs: list[dict]) -> list[tuple[str, dict[str, list[str]
                 [e["episode"], e["partner_id"], e["seed"], [round(float(v), 9) for v in e["start_perturbation"]]])
         for sid, eps in per.items():
             digest = hashlib.sha256(json.dumps(sorted(eps)).encode()).hexdigest()
-            by_sid.setdefault(sid, {}).setdefault(digest, []).append(_row_label(r))
-    return [(sid, d) for sid, d in sorted(by_sid.items()) if len(d) > 1]
+            by_sid.setdefault((r["split"], sid), {}).setdefault(digest, []).append(_row_label(r))
+    multi = len({split for split, _ in by_sid}) > 1
+    return [(f"{sid} (split {split})" if multi else sid, d) for (split, sid), d in sorted(by_sid.items(),
+                                                                                           key=lambda kv: kv[0][::-1])
+            if len(d) > 1]
 
 
 def engine_groups(recs: list[dict]) -> dict[str, list[str]]:
@@ -519,7 +835,10 @@ def render(folder: str | Path = "leaderboard") -> Report:
     folder = Path(folder)
     rep = collect(folder)
     recs = _dedupe([r for _, r in rep.records])
-    t = _tables(recs)
+    splits = _splits(recs)
+    primary = splits[0] if splits else None
+    t = _tables([r for r in recs if r["split"] == primary])
+    t["split"], t["v2"] = primary, stats_v2(recs)
     t["records"] = record_rows(rep.records, kept=recs)
     plots = render_plots(t, folder)
     rep.readme, rep.html = folder / "README.md", folder / "index.html"

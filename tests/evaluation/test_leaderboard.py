@@ -6,7 +6,7 @@ import pytest
 from _eval_fakes import PARTNERS
 
 from hrc_bench.errors import ResultFileError
-from hrc_bench.evaluation import leaderboard, records
+from hrc_bench.evaluation import leaderboard, records, stats
 from hrc_bench.evaluation.manifest import build_manifest
 from hrc_bench.evaluation.runner import EvalConfig
 
@@ -223,3 +223,116 @@ def test_records_table_lists_each_record_with_its_provenance(tmp_path):
     assert cells[7] == "6 / 0 / 0 / 0" and cells[8] == "abcdef01*"
     assert cells[9] == new["package"]["engine_digest"][:12]
     assert "<h2>Records</h2>" in rep.html.read_text() and "<code>results/happo-old.json</code> (superseded)" in rep.html.read_text()
+
+
+# ------------------------------------------------------------------------------------------ statistics v2
+def _section(md, title):
+    return md.split(f"## {title}")[1].split("\n## ")[0]
+
+
+def _rows(section):
+    """Data rows of the first Markdown table in ``section`` as lists of stripped cells."""
+    lines = [line for line in section.splitlines() if line.startswith("| ")]
+    return [[c.strip() for c in line.strip().strip("|").split("|")] for line in lines[1:]]
+
+
+def test_paired_comparison_finds_ten_more_wins_on_the_same_manifest(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 50}, n=40))
+    write(tmp_path, "happo.json", make_record("happo-v0", {"S11": 75}, n=40))      # wins episodes 20..29 too
+    md = leaderboard.render(tmp_path).readme.read_text()
+    (row,) = _rows(_section(md, "Paired comparison against robot-script"))
+    agent, seeds, n, b, c, delta, p, p_holm, poi = row
+    assert (agent, n, b, c) == ("happo-v0", "40", "10", "0")
+    assert float(p) == pytest.approx(2 * 0.5 ** 10, rel=1e-2) and float(p_holm) == float(p)  # one row: Holm = raw
+    assert delta.startswith("+25.0 [") and float(delta.split("[")[1].split(",")[0]) > 0   # the interval excludes 0
+    assert "Rows with Holm-adjusted p < 0.05: happo-v0" in md and poi == "--"              # one seed: no P(impr.)
+    assert "Minimal detectable difference, split test: one seed on the shared manifest (N = 40" in md
+
+
+def test_identical_records_give_p_one_and_a_degenerate_interval(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60, "S21": 40}, n=20))
+    for seed in (0, 1):
+        write(tmp_path, f"ppo-{seed}.json", make_record("ppo-v0", {"S11": 60, "S21": 40}, n=20, train_seed=seed))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    rows = _rows(_section(md, "Paired comparison against robot-script"))
+    assert [r[:3] for r in rows] == [["ppo-v0 (pooled)", "0, 1", "80"], ["ppo-v0", "0", "40"], ["ppo-v0", "1", "40"]]
+    for r in rows:
+        assert r[3:8] == ["0", "0", "+0.0 [+0.0, +0.0]", "1.000", "1.000"]
+    assert rows[0][8] == "0.50" and "No row differs from the baseline" in md
+    assert "paired (McNemar, normal approximation) at the observed discordance ψ = (b + c)/n = 0.000: not reached" in md
+
+
+def test_holm_column_is_never_below_the_raw_p_column(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 40, "S21": 50}, n=40))
+    for seed, srs in enumerate([(70, 60), (45, 50), (40, 75)]):
+        write(tmp_path, f"happo-{seed}.json", make_record("happo-v0", dict(zip(("S11", "S21"), srs)), n=40,
+                                                          train_seed=seed))
+    write(tmp_path, "mappo.json", make_record("mappo-v0", {"S11": 30, "S21": 50}, n=40, train_seed=0))
+    rows = _rows(_section(leaderboard.render(tmp_path).readme.read_text(), "Paired comparison against robot-script"))
+    assert len(rows) == 5                                       # happo pooled + 3 seeds, mappo's one seed
+    raw, adj = [float(r[6]) for r in rows], [float(r[7]) for r in rows]
+    assert all(h >= p for h, p in zip(adj, raw)) and any(h > p for h, p in zip(adj, raw))
+    assert adj == pytest.approx(stats.holm(raw), abs=2e-3)
+    pooled = rows[0]
+    assert pooled[0] == "happo-v0 (pooled)" and pooled[2] == "240" and 0.5 < float(pooled[8]) <= 1.0
+    assert rows[4][5].startswith("-5.0 [")                     # mappo lost episodes 12..15 of S11: 4 of 80
+
+
+def test_records_without_shared_episodes_are_named_not_paired(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60}, n=20))
+    write(tmp_path, "happo.json", make_record("happo-v0", {"S11": 70}, n=20))
+    write(tmp_path, "pcgrad.json", make_record("pcgrad-v0", {"S11": 80}, n=10))      # another episode count
+    md = leaderboard.render(tmp_path).readme.read_text()
+    sec = _section(md, "Paired comparison against robot-script")
+    assert [r[0] for r in _rows(sec)] == ["happo-v0"]
+    assert "pcgrad-v0, training seed None, split test: no paired comparison with robot-script-v0" in sec
+    assert "0 of 10 episodes of A and 10 of 20 of B have no match" in sec   # its 10 are the first 10 of 20
+
+
+def test_no_robot_script_record_means_no_paired_comparison(tmp_path):
+    write(tmp_path, "happo.json", make_record("happo-v0", {"S11": 70}, n=20))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    sec = _section(md, "Paired comparison against robot-script")
+    assert "no robot-script record with oracle anchors" in sec and "No learned agent shares episodes" in sec
+
+
+def test_overall_sr_with_partner_clustering(tmp_path):
+    # every episode with a "hesitant" partner fails, every other succeeds: SR 2/3, macro over 3 models 2/3
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 0, "S21": 0}, n=30, fails_with="hesitant"))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    (row,) = _rows(_section(md, "Overall SR with partner clustering"))
+    assert row[:3] == ["robot-script-v0", "60", "3"]
+    wilson, partner, macro = row[3], row[4], row[5]
+    assert wilson.startswith("66.7 [") and partner.startswith("66.7 [") and macro == "66.7 [66.7, 66.7] (3 models)"
+    width = lambda cell: (lambda lo, hi: float(hi) - float(lo))(*cell.split("[")[1].split("]")[0].split(","))
+    assert width(partner) > 2 * width(wilson)                  # 3 partners, all-or-nothing: far from 60 independent draws
+    assert (tmp_path / "plots" / "performance_profile.png").exists()
+
+
+def test_two_evaluation_splits_side_by_side_with_their_gap(tmp_path, monkeypatch):
+    # the schema admits "train" and "test" only today; the board must not depend on the names
+    monkeypatch.setattr(leaderboard.rec_mod, "load", lambda p: json.loads(Path(p).read_text()))
+    for split, n, script, happo in (("test-id", 20, 60, 80), ("test-ood", 10, 50, 60)):
+        for aid, sr in (("robot-script-v0", script), ("happo-v0", happo)):
+            r = make_record(aid, {"S11": sr}, n=n)
+            r["split"] = split
+            write(tmp_path, f"{aid}-{split}.json", r)
+    train = make_record("happo-v0", {"S11": 99}, n=20)
+    train["split"] = "train"
+    write(tmp_path, "happo-train.json", train)
+    rep = leaderboard.render(tmp_path)
+    assert [p for p, _ in rep.bad] == ["results/happo-train.json"] and "training split" in rep.bad[0][1]
+    md = rep.readme.read_text()
+    assert "partner splits `test-id`, `test-ood`: the Table III–IV layouts show `test-id`" in md
+    s11 = next(line for line in md.splitlines() if line.startswith("| OSP | S11"))
+    assert [c.strip()[:5] for c in s11.strip("|").split("|")[2:4]] == ["60.0 ", "80.0 "]  # Table III: test-id only
+    overall = _section(md, "Overall SR with partner clustering")
+    head = [line for line in overall.splitlines() if line.startswith("| ")][0]
+    assert "test-id: SR (partner-resampling 95 %)" in head and "test-ood: Episodes" in head
+    assert "Gap test-id − test-ood (pp, 95 %)" in head
+    rows = {r[0]: r for r in _rows(overall)}
+    assert rows["happo-v0"][-1].startswith("+20.0 [") and rows["robot-script-v0"][-1].startswith("+10.0 [")
+    paired = _rows(_section(md, "Paired comparison against robot-script"))
+    assert [(r[0], r[1], r[3]) for r in paired] == [("test-id", "happo-v0", "20"), ("test-ood", "happo-v0", "10")]
+    assert "split test-id: one seed on the shared manifest (N = 20" in md and "split test-ood" in md
+    assert "different episodes" not in md                      # another split's manifest is not a mismatch
