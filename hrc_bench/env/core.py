@@ -96,7 +96,8 @@ class HRCCore:
         self.dt_policy = self.n_sub * self.scene.dt
         self.tilt_every = max(1, int(round(self.cfg.physics.physics_hz / self.cfg.tilt_sample_hz)))
         self.builders = {a: O.ObservationBuilder() for a in AGENTS}
-        self.reward = RewardTracker(self.cfg.reward, self.spec.corridor_half_width, self.spec.object.carried)
+        self.reward = RewardTracker(self.cfg.reward, self.spec.corridor_half_width, self.spec.object.carried,
+                                    goal_yaw=self.spec.goal.yaw if self.spec.goal_yaw_tol is not None else None)
         self.g1_grasps: list[SpringGrasp] = []
         self.closed = False
         self._fresh = True
@@ -184,7 +185,7 @@ class HRCCore:
         views = self._views()
         self.cognition.reset(spec, np.random.default_rng(self.rng.integers(2 ** 63)), views)
         obj = self.obj.state()
-        self.reward.reset(self.cognition.path, obj.pos[:2])
+        self.reward.reset(self.cognition.path, obj.pos[:2], yaw=obj.yaw)
         self._obs_cache = self._observe(obj, views)
         self.started = True
         return self._obs_cache
@@ -349,7 +350,7 @@ class HRCCore:
         views = self._views()
         if not self.dropped and self.spec.object.carried and obj.pos[2] < self.spec.object.carry_height - self.cfg.drop_height:
             self.dropped = True
-        rew, terms = self.reward.step(obj.pos[:2], obj.corners[:, 2], self.dropped)
+        rew, terms = self.reward.step(obj.pos[:2], obj.corners[:, 2], self.dropped, yaw=obj.yaw)
         dev = closest_on_path(self.cognition.path, obj.pos[:2])[2]
         self.tracks.dev_sum += dev
         self.tracks.dev_n += 1
@@ -357,6 +358,10 @@ class HRCCore:
         if replanned:
             self.reward.reset(self.cognition.path, obj.pos[:2])
         terminated, truncated = self._judge(obj)
+        if self.done:                          # v2's outcome terms (v1: none)
+            outcome = self.reward.terminal(self.success, self.failure)
+            terms.update(outcome)
+            rew += sum(outcome.values())
         self._obs_cache = self._observe(obj, views)
         info = self._info(obj, terms, replanned)
         return self._obs_cache, rew, terminated, truncated, info
@@ -418,7 +423,7 @@ class HRCCore:
         obs = {a: np.zeros(O.DIM, np.float32) for a in AGENTS}
         info = {"t": self.t, "success": False, "failure": "physics", "anchors": self.cognition.anchors.tolist(),
                 "anchor_provider": self.cognition.provider_ids, "hand_force": np.zeros((2, 3)).tolist(),
-                "reward_terms": {"progress": 0.0, "tilt": 0.0, "drop": 0.0}, "replanned": False,
+                "reward_terms": self.reward.zero_terms(), "replanned": False,
                 "episode": self._metrics(None)}
         self._obs_cache = obs
         return obs, 0.0, True, False, info

@@ -10,36 +10,92 @@ step an end-effector lets go or the object falls. Every agent gets R_t.
 
 Defaults: α = 10 per metre of progress (a step at 0.35 m/s earns ≈ 1.75), β = 2 per metre of corner
 deviation (a 3 m board tilted 5° costs ≈ 0.52 per step), γ = 50 (one drop outweighs ~30 steps of progress).
+
+Versions (``RewardConfig.version``, recorded with the env config in every result and checkpoint):
+
+- ``"v1"`` (default, the paper's): the three terms above; ``terms`` = {progress, tilt, drop}.
+- ``"v2"`` points at success, which v1 does not (closing the last 6 cm was worth 0.5–2 % of a return):
+  v1's terms plus
+    heading = κ·(|e_ψ,t−1| − |e_ψ,t|), the decrease of the object's heading error to the goal heading
+              [rad], only where the goal has a heading tolerance (else 0);
+    success = +S on the step the task succeeds;
+    failure = −P[cause] on the step it fails (drop: 0, as γ already charged it).
+  κ = 10 per rad (turning 20° toward the goal earns ≈ 3.5, as 0.35 m of progress does), S = 50 (about the
+  progress of a whole 5 m transport), P = 25 for tilt, collision, balance and timeout. Every step's
+  ``terms`` has all six keys.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from hrc_bench.task.nominal import closest_on_path
 
 
+VERSIONS = ("v1", "v2")
+FAILURE_PENALTY = {"drop": 0.0, "tilt": 25.0, "collision": 25.0, "balance": 25.0, "timeout": 25.0, "physics": 0.0}
+
+
 @dataclass
 class RewardConfig:
+    """version: "v1" or "v2" (module docstring). alpha [1/m], beta [1/m], gamma, reach_radius [m]: v1's.
+    kappa [1/rad], success_bonus, failure_penalty {cause: penalty}: v2's."""
+
     alpha: float = 10.0
     beta: float = 2.0
     gamma: float = 50.0
     reach_radius: float = 0.35  # [m]
+    version: str = "v1"
+    kappa: float = 10.0
+    success_bonus: float = 50.0
+    failure_penalty: dict = field(default_factory=lambda: dict(FAILURE_PENALTY))
 
+    def __post_init__(self):
+        if self.version not in VERSIONS:
+            from hrc_bench.errors import UnknownNameError
+            raise UnknownNameError("reward version", self.version, VERSIONS)
+
+
+def wrap(angle: float) -> float:
+    """Angle wrapped to (−π, π] [rad]."""
+    return float(math.atan2(math.sin(angle), math.cos(angle)))
 
 
 class RewardTracker:
-    def __init__(self, cfg: RewardConfig, corridor: float, carried: bool):
-        self.cfg, self.corridor, self.carried = cfg, corridor, carried
+    """The reward of one episode. goal_yaw: the goal heading [rad] when success needs it, else None."""
 
-    def reset(self, path: np.ndarray, obj_xy: np.ndarray) -> None:
-        """path (N, 2): the anchor path starting at the object's position when the anchors were made."""
+    def __init__(self, cfg: RewardConfig, corridor: float, carried: bool, goal_yaw: float | None = None):
+        self.cfg, self.corridor, self.carried, self.goal_yaw = cfg, corridor, carried, goal_yaw
+        self.prev_yaw_err: float | None = None
+
+    def reset(self, path: np.ndarray, obj_xy: np.ndarray, yaw: float | None = None) -> None:
+        """path (N, 2): the anchor path starting at the object's position when the anchors were made.
+        yaw: the object's heading [rad] at the start of an episode (a replan passes none: it keeps the
+        heading term's reference)."""
         self.path = np.asarray(path, float)
         self.k = 1 if len(self.path) > 1 else 0
         self.prev = np.asarray(obj_xy, float).copy()
+        if yaw is not None and self.goal_yaw is not None:
+            self.prev_yaw_err = abs(wrap(yaw - self.goal_yaw))
 
-    def step(self, obj_xy: np.ndarray, corners_z: np.ndarray, dropped: bool) -> tuple[float, dict]:
+    def zero_terms(self) -> dict:
+        """Every term of this version at 0.0 (a step that earned nothing, e.g. a physics failure)."""
+        keys = ("progress", "tilt", "drop") + (("heading", "success", "failure") if self.cfg.version == "v2" else ())
+        return dict.fromkeys(keys, 0.0)
+
+    def terminal(self, success: bool, failure: str | None) -> dict:
+        """The v2 outcome terms for the step an episode ends on (v1: none)."""
+        if self.cfg.version == "v1":
+            return {}
+        return {"success": self.cfg.success_bonus if success else 0.0,
+                "failure": -float(self.cfg.failure_penalty.get(failure, 0.0)) if failure else 0.0}
+
+    def step(self, obj_xy: np.ndarray, corners_z: np.ndarray, dropped: bool,
+             yaw: float | None = None) -> tuple[float, dict]:
+        """The step's reward and its terms. obj_xy (2,) [m]; corners_z (4,) top-face corner heights [m];
+        dropped: the drop event; yaw: the object's heading [rad] (v2's heading term)."""
         w = self.path[self.k]
         _, _, dev = closest_on_path(self.path, obj_xy)
         progress = float(np.linalg.norm(w - self.prev) - np.linalg.norm(w - obj_xy)) if dev <= self.corridor else 0.0
@@ -49,4 +105,12 @@ class RewardTracker:
         tilt = float(np.abs(corners_z - corners_z.mean()).sum()) if self.carried else 0.0
         terms = {"progress": self.cfg.alpha * progress, "tilt": -self.cfg.beta * tilt,
                  "drop": -self.cfg.gamma * float(dropped)}
+        if self.cfg.version == "v2":
+            heading = 0.0
+            if self.goal_yaw is not None and yaw is not None:
+                err = abs(wrap(yaw - self.goal_yaw))
+                if self.prev_yaw_err is not None:
+                    heading = self.cfg.kappa * (self.prev_yaw_err - err)
+                self.prev_yaw_err = err
+            terms.update(heading=heading, success=0.0, failure=0.0)
         return float(sum(terms.values())), terms

@@ -34,9 +34,12 @@ def test_ray_backend_matches_local_and_marks_errors(local_ray, tmp_path):
 
 
 def test_ray_worker_that_dies_or_hangs_is_replaced(local_ray, tmp_path):
-    for agent, fragment in (("DyingAgent", "ray worker failed"), ("StubbornAgent", "ray worker killed")):
+    # the dying agent's limit is generous so that Ray noticing the death is what ends its episodes, even on
+    # a loaded machine (on 2 busy cores that took more than 8 s once); the stubborn one hangs, so its limit acts
+    for agent, fragment, limit in (("DyingAgent", "ray worker failed", 120.0),
+                                   ("StubbornAgent", "ray worker killed", 8.0)):
         res = evaluate(EvalConfig(agent=f"_eval_fakes:{agent}", scenarios="S11", episodes=4, workers=1,
-                                  backend="ray", act_timeout_s=0.5, episode_timeout_s=8.0, out=str(tmp_path / agent)),
+                                  backend="ray", act_timeout_s=0.5, episode_timeout_s=limit, out=str(tmp_path / agent)),
                        env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
         errs = [e for e in res.record["episodes"] if e["error"]]
         assert errs and all(fragment in e["error"] for e in errs), [e["error"] for e in errs]
