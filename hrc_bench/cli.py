@@ -43,6 +43,8 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--retry-errors", action="store_true", help="on resume, rerun episodes logged as errors")
     p.add_argument("--train-seed", type=int, default=None, help="the checkpoint's training seed (leaderboard IQM)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--submit", action="store_true",
+                   help="when the run is complete, place its record on the board (hrc-bench submit)")
 
 
 def _evaluate(a: argparse.Namespace) -> int:
@@ -57,7 +59,25 @@ def _evaluate(a: argparse.Namespace) -> int:
                      retry_errors=a.retry_errors, train_seed=a.train_seed)
     result = evaluate(cfg, progress=not a.no_progress)
     print(summary(result))
+    if a.submit:
+        from hrc_bench.evaluation.submit import submit
+        dest, what = submit(result.path)
+        print(f"submitted → {dest} ({what}); run `hrc-bench leaderboard` to regenerate the board")
     return result.exit_code
+
+
+# ------------------------------------------------------------------------------------------------ submit
+def _submit_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("run", help="a run folder of hrc-bench evaluate (or its result.json)")
+    p.add_argument("--dir", default="leaderboard/results", help="the board's records (default: leaderboard/results)")
+    p.add_argument("--allow-dirty", action="store_true", help="accept a record made from a dirty checkout")
+
+
+def _submit(a: argparse.Namespace) -> int:
+    from hrc_bench.evaluation.submit import submit
+    dest, what = submit(a.run, a.dir, allow_dirty=a.allow_dirty)
+    print(f"{dest}: {what}; run `hrc-bench leaderboard` to regenerate the board")
+    return 0
 
 
 # -------------------------------------------------------------------------------------------- leaderboard
@@ -177,6 +197,7 @@ COMMANDS: dict[str, tuple[Callable, Callable, str]] = {
     "list": (_list_args, _list_run, "list registered scenarios, partners, anchor providers and agents"),
     "egomap": (_egomap_args, _egomap_run, "write each agent's egocentric map with grid and anchors"),
     "evaluate": (_evaluate_args, _evaluate, "evaluate an agent on the fixed protocol"),
+    "submit": (_submit_args, _submit, "validate a run's record and place it on the board under its name"),
     "leaderboard": (_leaderboard_args, _leaderboard, "validate records and render leaderboard/README.md and index.html"),
     "check-agent": (_check_agent_args, _check_agent, "check an agent plugin before submitting it"),
     "bench": (_bench_args, _bench, "speed benchmark: physics floor, env step, QP, evaluation, training, memory"),

@@ -16,8 +16,8 @@ hrc-bench evaluate --agent robot-script --scenarios all --partners test --anchor
     --workers "$WORKERS" --out runs/first-rows/robot-script-straight
 
 mkdir -p leaderboard/results
-cp runs/first-rows/robot-script-oracle/result.json leaderboard/results/robot-script-v0__oracle.json
-cp runs/first-rows/robot-script-straight/result.json leaderboard/results/robot-script-v0__straight.json
+hrc-bench submit runs/first-rows/robot-script-oracle
+hrc-bench submit runs/first-rows/robot-script-straight
 hrc-bench leaderboard --strict
 
 git add leaderboard/

@@ -40,7 +40,7 @@ export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"
     hrc-bench evaluate --agent "$agent" --checkpoint "$ckpt" --scenarios all --partners test --anchors oracle \
         --workers "$WORKERS" --train-seed "$seed" --out "runs/eval/${agent}-s${seed}" --no-progress
     mkdir -p leaderboard/results
-    cp "runs/eval/${agent}-s${seed}/result.json" "leaderboard/results/${agent}-v0__oracle__seed${seed}.json"
+    hrc-bench submit "runs/eval/${agent}-s${seed}"      # the board's naming rule: AGENT-v0__oracle__seedSEED.json
     if [[ "${COMMIT:-0}" == 1 ]]; then
         git add leaderboard/results
         git diff --cached --quiet || git commit -q -m "$agent seed $seed: leaderboard record"

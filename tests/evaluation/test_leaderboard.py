@@ -44,8 +44,11 @@ def write(folder, name, rec):
     (folder / "results" / name).write_text(json.dumps(rec))
 
 
-def test_published_schema_is_the_package_schema():
-    assert (ROOT / "leaderboard" / "schema.json").read_bytes() == records.SCHEMA_PATH.read_bytes()
+def test_the_schema_is_committed_once_and_the_board_links_it(tmp_path):
+    assert sorted(p.relative_to(ROOT).as_posix() for p in ROOT.rglob("schema.json")
+                  if ".venv" not in p.parts and "runs" not in p.parts) == ["hrc_bench/evaluation/schema.json"]
+    write(tmp_path, "a.json", make_record("robot-script-v0", {"S11": 60}, n=20))
+    assert "(../hrc_bench/evaluation/schema.json)" in leaderboard.render(tmp_path).readme.read_text()
 
 
 def test_table_iii_arch_gain_from_the_papers_s11_numbers(tmp_path):
