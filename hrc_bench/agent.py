@@ -18,6 +18,9 @@ class Agent(Protocol):
     id: str                      #: versioned id, e.g. "happo-v0"
     controls: tuple[str, ...]    #: ("g1",) or ("g1", "human"); the others are driven by the partner model
     config: dict                 #: JSON-serialisable configuration, written into every result
+    # Optional: ``privileged = True`` makes evaluation call ``observe_partner(partner: dict)`` after each
+    # ``reset`` with the episode's partner (id, model, parameters). Only reference rows may use it: the
+    # board marks an agent with ``reference = True`` (or privileged) as a reference, never a contestant.
 
     def reset(self, seed: int) -> None:
         """Start an episode; any stochasticity is drawn from ``seed``."""

@@ -181,6 +181,8 @@ class EpisodeWorker:
             stage = "agent.reset"
             with _Watchdog(self.act_timeout_s, "agent.reset()"):
                 self.agent.reset(spec.agent_seed)
+                if getattr(self.agent, "privileged", False):   # a reference row: it may know its partner
+                    self.agent.observe_partner(dict(spec.partner))
             if render:
                 from hrc_bench.evaluation.video import VideoRecorder
 

@@ -121,6 +121,8 @@ def agent_info(cfg, agent) -> dict:
     return {"name": cfg.agent, "id": str(agent.id), "controls": list(agent.controls), "config": clean(config),
             "checkpoint": cfg.checkpoint, "checkpoint_sha256": file_sha256(cfg.checkpoint),
             "train_seed": train_seed, "learned": bool(getattr(agent, "learned", not str(agent.id).startswith("robot-script"))),
+            "privileged": bool(getattr(agent, "privileged", False)),
+            "reference": bool(getattr(agent, "reference", False) or getattr(agent, "privileged", False)),
             "distribution": dist}
 
 

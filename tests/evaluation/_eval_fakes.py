@@ -109,6 +109,16 @@ class ZeroAgent:
         return {a: np.zeros(11, np.float32) for a in obs}
 
 
+class PeekingAgent(ZeroAgent):
+    """A privileged agent that remembers the partners evaluation tells it about, and acts with a = 0; its
+    id encodes nothing. SEEN is per process (the tests run it with workers=0)."""
+    id, privileged = "fake-peeking-v0", True
+    SEEN: list = []
+
+    def observe_partner(self, partner):
+        PeekingAgent.SEEN.append(dict(partner))
+
+
 class BothAgent(ZeroAgent):
     """Controls both agents; each action is a function of that agent's own observation only."""
     id, controls, config = "fake-both-v1", ("g1", "human"), {"gain": 0.3}

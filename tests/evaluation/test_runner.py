@@ -166,3 +166,14 @@ def test_record_names_the_checkout_of_the_run_start_and_its_engine(tmp_path, mon
     pkg = evaluate(cfg, env_factory=factory, partners=PARTNERS, progress=False).record["package"]
     assert (pkg["git_commit"], pkg["git_dirty"]) == ("a" * 40, False)
     assert pkg["engine_digest"] == records.installed_engine_digest()
+
+
+def test_a_privileged_agent_is_told_its_partner_and_marked_a_reference(tmp_path):
+    from _eval_fakes import PeekingAgent
+    PeekingAgent.SEEN.clear()
+    res = _run(tmp_path, "PeekingAgent", workers=0)
+    played = [e["partner_id"] for e in res.record["episodes"]]
+    assert sorted(p["id"] for p in PeekingAgent.SEEN) == sorted(played)   # one call per episode, its partner
+    assert res.record["agent"]["privileged"] and res.record["agent"]["reference"]
+    plain = _run(tmp_path / "z", "ZeroAgent", workers=0)
+    assert not plain.record["agent"]["privileged"] and not plain.record["agent"]["reference"]
