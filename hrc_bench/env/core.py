@@ -268,7 +268,9 @@ class HRCCore:
         st = self._states["human"]
         ctx = PartnerContext(self.t, self.dt_policy, u_base, np.asarray(self.cfg.action.scale),
                              self._hand_force["human"].copy(), st.yaw)
-        return A.validate(self.partner.act(obs_human, ctx), "human (partner model)")
+        a = A.validate(self.partner.act(obs_human, ctx), "human (partner model)")
+        self.human.yield_gain = float(np.clip(getattr(self.partner, "yield_gain", 1.0), 0.0, 1.0))
+        return a
 
     def _apply_commands(self, u: dict[str, np.ndarray]) -> None:
         self.g1.set_command(u["g1"])

@@ -83,6 +83,8 @@ class PartnerModel(Protocol):
 
     id: str                      #: versioned id, e.g. "follower-v0"
     params: dict                 #: its parameters, JSON-serialisable, recorded in every result
+    # Optional: ``yield_gain`` (float in [0, 1], read after each act): how much the body yields to the force
+    # at its hands this step (world/human.py's admittance): 1 as usual, 0 plants its feet. Default 1.
     # Optional, for protocol v2 (hrc_bench.humans.splits): class attributes
     #   RANGES: dict[str, ParamRange]   where each parameter is drawn from, per split
     #   DIFFICULTY: str                 the key of RANGES that sets how hard the partner is

@@ -49,6 +49,7 @@ class _Model:
 
     name = "model"
     id = "model-v0"
+    yield_gain = 1.0   #: share of the body's yield to the hand forces this step (humans/base.py)
 
     def __init__(self, **params):
         self.p = self.Params(**params)
@@ -57,6 +58,7 @@ class _Model:
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         self.scenario, self.rng = scenario, rng
+        self.yield_gain = 1.0
 
 
 class Leader(_Model):
@@ -145,14 +147,16 @@ class RoleSwitch(_Model):
 class Hesitant(_Model):
     name = "hesitant"
     id = "hesitant-v0"
-    DIFFICULTY = "stop_s"
-    RANGES = {"stop_s": R(id=(1.0, 6.0), ood=(6.0, 9.0), width=0.5), "go_s": R(id=(1.5, 4.0), ood=(0.8, 1.5), harder="low",
-                                                                       width=0.6)}
+    DIFFICULTY = "plant"
+    RANGES = {"plant": R(id=(0.0, 0.9), ood=(0.9, 1.0)),
+              "stop_s": R(id=(1.0, 4.0), ood=(4.0, 6.0), width=0.5),
+              "go_s": R(id=(1.5, 4.0), ood=(0.8, 1.5), harder="low", width=0.6)}
 
     @dataclass
     class Params:
         go_s: tuple = (2.0, 5.0)    #: walking phase duration range [s]
         stop_s: tuple = (1.0, 2.5)  #: pause duration range [s]
+        plant: float = 0.0          #: while paused, how firmly it holds its ground: 0 yields to the pull, 1 not at all
 
     def reset(self, scenario, rng):
         super().reset(scenario, rng)
@@ -167,6 +171,7 @@ class Hesitant(_Model):
         u = self.leader.wanted(ctx)
         if not self.moving:
             u[:3] = 0.0
+        self.yield_gain = 1.0 if self.moving else 1.0 - self.p.plant
         return _to_action(u, ctx)
 
 
@@ -210,18 +215,22 @@ class Drifter(_Model):
 class Fatigued(_Model):
     name = "fatigued"
     id = "fatigued-v0"
-    DIFFICULTY = "tau_s"
-    RANGES = {"tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"), "min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low")}
+    DIFFICULTY = "drag"
+    RANGES = {"drag": R(id=(0.0, 0.9), ood=(0.9, 1.0)),
+              "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
+              "min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low")}
 
     @dataclass
     class Params:
         tau_s: float = 40.0        #: fatigue time constant [s]
         min_speed: float = 0.5     #: speed fraction it decays to
         hand_drop_m: float = 0.08  #: how far its hands sink when fully tired [m]
+        drag: float = 0.0          #: how much less it yields to the pull when fully tired (0: as fresh; 1: not at all)
 
     def act(self, obs, ctx):
         u = lead(ctx)
         tired = 1.0 - math.exp(-ctx.t / self.p.tau_s)
+        self.yield_gain = 1.0 - self.p.drag * tired
         u[:3] *= 1.0 - (1.0 - self.p.min_speed) * tired
         u[C.LEFT.start + 2] -= self.p.hand_drop_m * tired
         u[C.RIGHT.start + 2] -= self.p.hand_drop_m * tired

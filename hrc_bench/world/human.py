@@ -97,8 +97,13 @@ class HumanBody:
         self.hand_base = np.zeros((2, 3))
 
     # --- episode -------------------------------------------------------------------------------
+    #: share of the admittance (the yield to the hands' force) that applies, in [0, 1]: 1 yields fully (the
+    #: default), 0 plants its feet; set each policy step from the partner model's ``yield_gain``
+    yield_gain: float = 1.0
+
     def reset(self, base: tuple[float, float, float], hands_heading: np.ndarray) -> None:
         """Stand at base (x, y, yaw) with hands at ``hands_heading`` (2, 3): heading frame, z from the floor."""
+        self.yield_gain = 1.0
         x, y, yaw = base
         self.ref = np.array([x, y, yaw], float)
         self.vel = np.zeros(3)
@@ -134,6 +139,8 @@ class HumanBody:
             f = self.grasps[0].force() + self.grasps[1].force()
             c, s = math.cos(self.ref[2]), math.sin(self.ref[2])
             dv = np.array([c * f[0] + s * f[1], -s * f[0] + c * f[1]]) / self.cfg.admittance_damping
+            if self.yield_gain != 1.0:      # the partner model plants its feet (0) or yields as usual (1)
+                dv *= self.yield_gain
             target[:2] += np.clip(dv, -self.cfg.admittance_max, self.cfg.admittance_max)
         self.vel += a * (target - self.vel)
         self.com, self.pitch = ref[C.HCOM], ref[C.PITCH]
