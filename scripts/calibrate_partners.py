@@ -77,8 +77,12 @@ def plot(a: argparse.Namespace) -> int:
         print(f"no calibration records under {OUT}; run `{sys.argv[0]} run` first", file=sys.stderr)
         return 1
     summary = {}
-    fig, axes = plt.subplots(1, len(found), figsize=(3.2 * len(found), 3.0), squeeze=False)
-    for ax, (name, cls) in zip(axes[0], sorted(found.items())):
+    cols = min(4, len(found))
+    rows = -(-len(found) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.3 * cols, 2.8 * rows), squeeze=False)
+    for ax in axes.flat[len(found):]:
+        ax.set_visible(False)
+    for ax, (name, cls) in zip(axes.flat, sorted(found.items())):
         rec = json.loads((OUT / name / "result.json").read_text())
         cats = {s: m["category"] for s, m in rec["scenarios"].items()}
         level = {pid: p["params"][cls.DIFFICULTY] for pid, p in rec["partners"].items()}
@@ -103,10 +107,13 @@ def plot(a: argparse.Namespace) -> int:
         ax.set_xlabel(cls.DIFFICULTY, fontsize=8)
         ax.set_ylim(-5, 105)
         ax.tick_params(labelsize=7)
-    axes[0][0].set_ylabel("robot-script SR (%)")
-    axes[0][-1].legend(fontsize=7)
-    fig.suptitle("robot-script SR against each partner model's difficulty parameter "
-                 "(oracle anchors; band: 20-80 %)", fontsize=9)
+    for row in axes:
+        row[0].set_ylabel("robot-script SR (%)", fontsize=8)
+    axes.flat[0].legend(fontsize=7)
+    n_cat = max(n for v in summary.values() for c in v["cells"] for n in [c["n"]])
+    fig.suptitle("robot-script SR against each partner model's difficulty parameter (oracle anchors; each point "
+                 f"{n_cat} episodes, one per scenario of the category; grey: the id range; green band: 20-80 %)",
+                 fontsize=9)
     fig.tight_layout()
     img = ROOT / "docs" / "img" / "partner_calibration.png"
     fig.savefig(img, dpi=110)

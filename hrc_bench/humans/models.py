@@ -179,7 +179,7 @@ class Noisy(_Model):
     name = "noisy"
     id = "noisy-v0"
     DIFFICULTY = "vel_std"
-    RANGES = {"vel_std": R(id=(0.05, 0.25), ood=(0.25, 0.35)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
+    RANGES = {"vel_std": R(id=(0.05, 0.30), ood=(0.30, 0.40)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
 
     @dataclass
     class Params:
@@ -197,7 +197,7 @@ class Drifter(_Model):
     name = "drifter"
     id = "drifter-v0"
     DIFFICULTY = "offset_m"
-    RANGES = {"offset_m": R(id=(0.05, 0.35), ood=(0.35, 0.45)), "yaw_lead": R(id=(0.10, 0.30), ood=(0.30, 0.40))}
+    RANGES = {"offset_m": R(id=(0.05, 0.30), ood=(0.30, 0.40)), "yaw_lead": R(id=(0.10, 0.30), ood=(0.30, 0.40))}
 
     @dataclass
     class Params:
