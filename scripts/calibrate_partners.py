@@ -28,9 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "runs" / "calibration"
 
 
-def sweep(model_cls, levels: int) -> list[tuple[float, dict]]:
-    """``[(difficulty value, params)]`` for one model: the sweep over id ∪ ood, the rest at id midpoints."""
-    ranges, key = model_cls.RANGES, model_cls.DIFFICULTY
+def sweep(model_cls, levels: int, key: str | None = None) -> list[tuple[float, dict]]:
+    """``[(value, params)]`` for one model: ``key`` (default its DIFFICULTY) swept over id ∪ ood, the rest at
+    their id midpoints."""
+    ranges, key = model_cls.RANGES, key or model_cls.DIFFICULTY
     r = ranges[key]
     lo, hi = min(r.id[0], r.ood[0]), max(r.id[1], r.ood[1])
     out = []
@@ -53,13 +54,21 @@ def models() -> dict:
     return out
 
 
+def _swept(partners: dict) -> str | None:
+    """The one parameter whose value differs between a calibration run's partners (None if none)."""
+    keys = {k for p in partners.values() for k in p["params"]}
+    varied = [k for k in sorted(keys) if len({json.dumps(p["params"].get(k)) for p in partners.values()}) > 1]
+    return varied[0] if len(varied) == 1 else None
+
+
 def run(a: argparse.Namespace) -> int:
     from hrc_bench.evaluation.runner import EvalConfig, evaluate
     chosen = a.models.split(",") if a.models else list(models())
     for name in chosen:
+        name, _, key = name.partition(":")               # "hesitant:plant" sweeps another parameter
         cls = models()[name]
         plist = [{"id": f"{name}-cal-{k}", "model": name, "params": p}
-                 for k, (_, p) in enumerate(sweep(cls, a.levels))]
+                 for k, (_, p) in enumerate(sweep(cls, a.levels, key or None))]
         cfg = EvalConfig(agent="robot-script", scenarios="all", split="test", episodes=len(plist) * a.reps,
                          workers=a.workers, out=str(OUT / name))
         print(f"{name}: {len(plist)} levels × {a.reps} reps × 9 scenarios", flush=True)
@@ -85,7 +94,8 @@ def plot(a: argparse.Namespace) -> int:
     for ax, (name, cls) in zip(axes.flat, sorted(found.items())):
         rec = json.loads((OUT / name / "result.json").read_text())
         cats = {s: m["category"] for s, m in rec["scenarios"].items()}
-        level = {pid: p["params"][cls.DIFFICULTY] for pid, p in rec["partners"].items()}
+        swept = _swept(rec["partners"]) or cls.DIFFICULTY     # the parameter this run varied
+        level = {pid: p["params"][swept] for pid, p in rec["partners"].items()}
         cell = defaultdict(lambda: [0, 0])
         for e in rec["episodes"]:
             x = level[e["partner_id"]]
@@ -93,18 +103,17 @@ def plot(a: argparse.Namespace) -> int:
             c = cell[(cats[e["scenario_id"]], x)]
             c[0] += 1
             c[1] += bool(e["success"]) and e.get("error") is None
-        summary[name] = {"parameter": cls.DIFFICULTY, "id": list(cls.RANGES[cls.DIFFICULTY].id),
-                         "ood": list(cls.RANGES[cls.DIFFICULTY].ood),
+        summary[name] = {"parameter": swept, "id": list(cls.RANGES[swept].id), "ood": list(cls.RANGES[swept].ood),
                          "cells": [{"category": c, "value": x, "n": n, "successes": k}
                                    for (c, x), (n, k) in sorted(cell.items())]}
         for cat in sorted({c for c, _ in cell}):
             xs = sorted(x for c, x in cell if c == cat)
             ax.plot(xs, [100 * cell[(cat, x)][1] / cell[(cat, x)][0] for x in xs], marker="o", label=cat)
-        r = cls.RANGES[cls.DIFFICULTY]
+        r = cls.RANGES[swept]
         ax.axvspan(*r.id, color="0.9", zorder=0, label="id range")
         ax.axhspan(20, 80, color="tab:green", alpha=0.07, zorder=0)
         ax.set_title(name, fontsize=9)
-        ax.set_xlabel(cls.DIFFICULTY, fontsize=8)
+        ax.set_xlabel(swept, fontsize=8)
         ax.set_ylim(-5, 105)
         ax.tick_params(labelsize=7)
     for row in axes:
@@ -129,7 +138,9 @@ def main(argv=None) -> int:
     r.add_argument("--levels", type=int, default=6)
     r.add_argument("--reps", type=int, default=1)
     r.add_argument("--workers", type=int, default=2)
-    r.add_argument("--models", default=None, help="comma list (default: every model with RANGES)")
+    r.add_argument("--models", default=None,
+                   help="comma list, each MODEL or MODEL:PARAM to sweep another parameter (default: every "
+                        "model with RANGES, each its DIFFICULTY)")
     r.add_argument("--no-progress", action="store_true")
     r.set_defaults(fn=run)
     sub.add_parser("plot").set_defaults(fn=plot)

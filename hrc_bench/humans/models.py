@@ -147,9 +147,9 @@ class RoleSwitch(_Model):
 class Hesitant(_Model):
     name = "hesitant"
     id = "hesitant-v0"
-    DIFFICULTY = "plant"
-    RANGES = {"plant": R(id=(0.0, 0.9), ood=(0.9, 1.0)),
-              "stop_s": R(id=(1.0, 4.0), ood=(4.0, 6.0), width=0.5),
+    DIFFICULTY = "stop_s"
+    RANGES = {"stop_s": R(id=(1.0, 4.0), ood=(4.0, 6.0), width=0.5),
+              "plant": R(id=(0.0, 0.9), ood=(0.9, 1.0)),
               "go_s": R(id=(1.5, 4.0), ood=(0.8, 1.5), harder="low", width=0.6)}
 
     @dataclass
@@ -215,10 +215,10 @@ class Drifter(_Model):
 class Fatigued(_Model):
     name = "fatigued"
     id = "fatigued-v0"
-    DIFFICULTY = "drag"
-    RANGES = {"drag": R(id=(0.0, 0.9), ood=(0.9, 1.0)),
+    DIFFICULTY = "min_speed"
+    RANGES = {"min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low"),
               "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
-              "min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low")}
+              "drag": R(id=(0.0, 0.9), ood=(0.9, 1.0))}
 
     @dataclass
     class Params:
