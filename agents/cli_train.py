@@ -14,8 +14,25 @@ import time
 
 from hrc_bench_agents.common.config import SCENARIOS, TrainConfig
 
-ALGORITHMS = {"ppo": "ppo_rsl", "ippo": "ippo", "mappo": "mappo", "happo": "happo", "hatrpo": "hatrpo",
-              "pcgrad": "pcgrad"}
+def algorithms() -> dict[str, str]:
+    """``{agent name: module}`` of every trainable agent: the entry points of ``hrc_bench.agents`` whose
+    module has a ``train(cfg, env_fns, out_dir, resume, progress)`` function. A new algorithm is one file
+    (with ``train``, ``load`` and, if only the G1 learns, ``LEARNERS = ("g1",)``) plus one entry point."""
+    from hrc_bench import plugins
+    out = {}
+    for name, ep in sorted(plugins.entry_points("agents").items()):
+        module = ep.value.split(":", 1)[0]
+        try:
+            if callable(getattr(importlib.import_module(module), "train", None)):
+                out[name] = module
+        except Exception:          # a broken plugin is reported by `hrc-bench list`, not here
+            continue
+    return out
+
+
+def learners_of(module) -> tuple[str, ...]:
+    """Which agents an algorithm trains: its module's ``LEARNERS`` (default: both, the MARL setting)."""
+    return tuple(getattr(module, "LEARNERS", ("g1", "human")))
 
 
 def make_env(scenario: str, partner: dict, anchors: str, learners: tuple[str, ...]):
@@ -118,15 +135,17 @@ def default_env_fns(cfg: TrainConfig) -> list:
 
 
 def algorithm_module(name: str):
-    if name not in ALGORITHMS:
+    """The module of trainable agent ``name``; UnknownNameError naming the trainable ones otherwise."""
+    table = algorithms()
+    if name not in table:
         from hrc_bench.errors import UnknownNameError
-        raise UnknownNameError("agent", name, ALGORITHMS)
-    return importlib.import_module(f"hrc_bench_agents.{ALGORITHMS[name]}")
+        raise UnknownNameError("trainable agent", name, sorted(table))
+    return importlib.import_module(table[name])
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     d = TrainConfig()
-    parser.add_argument("--agent", required=True, choices=sorted(ALGORITHMS), help="algorithm to train")
+    parser.add_argument("--agent", required=True, choices=sorted(algorithms()), help="algorithm to train")
     parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS), metavar="ID",
                         help="scenario ids, cycled over the sub-envs (default: all nine)")
     parser.add_argument("--steps", type=int, required=True, help="total environment steps (all sub-envs)")
@@ -160,7 +179,7 @@ def parse_partner_weights(text: str) -> dict[str, int]:
 
 
 def config_from_args(args) -> TrainConfig:
-    learners = ("g1",) if args.agent == "ppo" else ("g1", "human")
+    learners = learners_of(algorithm_module(args.agent))
     return TrainConfig(agent=args.agent, scenarios=tuple(args.scenarios), learners=learners,
                        total_steps=args.steps, num_envs=args.envs, workers=args.workers, seed=args.seed,
                        critic=args.critic, rollout_steps=args.rollout_steps,

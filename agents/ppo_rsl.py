@@ -41,6 +41,7 @@ from hrc_bench_agents.common.trainer import (TrainResult, atomic_save, make_chec
                                              seed_everything, set_rng_state)
 
 NAME = "ppo"
+LEARNERS = ("g1",)      #: only the G1 learns; the env's partner model drives the human
 RSL_RL_MAJOR = int(version("rsl-rl-lib").split(".")[0])
 
 

@@ -34,8 +34,9 @@ def test_ppo_resume(tiny_cfg, tmp_path):
 
 @pytest.mark.parametrize("name", ["ppo", "happo"])
 def test_policy_agent_loads_and_acts_deterministically(name, tiny_cfg, tmp_path):
-    learners = ("g1",) if name == "ppo" else ("g1", "human")
-    mod = ppo_rsl if name == "ppo" else happo
+    from hrc_bench_agents.cli_train import algorithm_module, learners_of
+    mod = algorithm_module(name)
+    learners = learners_of(mod)
     res = mod.train(tiny_cfg(total_steps=128, learners=learners), env_fns(8, learners), out_dir=str(tmp_path),
                     progress=False)
     factory = {ep.name: ep for ep in md.entry_points(group="hrc_bench.agents")}[name].load()

@@ -5,14 +5,20 @@ import numpy as np
 import pytest
 from fake_marl_env import env_fns
 
-MODULES = {"ppo": "ppo_rsl", "ippo": "ippo", "mappo": "mappo", "happo": "happo", "hatrpo": "hatrpo",
-           "pcgrad": "pcgrad"}
+from hrc_bench_agents.cli_train import algorithms, learners_of
+
+MODULES = algorithms()
+
+
+def test_the_trainable_agents_are_read_from_the_registry():
+    assert {"ppo", "ippo", "mappo", "happo", "hatrpo", "pcgrad"} <= set(MODULES)
+    assert "robot-script" not in MODULES and "privileged" not in MODULES      # nothing to train
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))
 def test_agent_trains_and_improves(name, tiny_cfg, tmp_path):
-    mod = importlib.import_module(f"hrc_bench_agents.{MODULES[name]}")
-    learners = ("g1",) if name == "ppo" else ("g1", "human")
+    mod = importlib.import_module(MODULES[name])
+    learners = learners_of(mod)
     cfg = tiny_cfg(learners=learners)
     res = mod.train(cfg, env_fns(8, learners), out_dir=str(tmp_path), progress=False)
     assert res.global_step == cfg.total_steps and res.iteration == 12
