@@ -8,10 +8,13 @@ controller it adds two residuals to the G1's command (u = u_base + M·a, ``Actio
   the object, in the G1's heading frame [m] (observation slice ``anchors``); I ← clip(I + y₀·dt, ±I_max);
   a_vy = clip((k_p·y₀ + k_i·I) / 0.2 m, −1, 1). The integral removes the steady offset a constant
   sideways pull (a drifter) leaves on the proportional nominal controller.
-- **Waiting for a stopped partner** (privileged): evaluation tells it the episode's partner model and
-  parameters (``observe_partner``, called after ``reset`` for agents with ``privileged = True``). With a
-  partner that pauses or tires (hesitant, fatigued) and the partner's base speed below ``stop_speed``
-  [m/s] (``ptn_vel``), it holds its own forward speed back: a_vx = −``hold``.
+- **Waiting for a stopped partner** (privileged, off by default: ``hold = 0``): evaluation tells it the
+  episode's partner model and parameters (``observe_partner``, called after ``reset`` for agents with
+  ``privileged = True``). With a partner that pauses or tires (hesitant, fatigued) and the partner's base
+  speed below ``stop_speed`` [m/s] (``ptn_vel``), it holds its own forward speed back: a_vx = −``hold``.
+  Measured with ``hold = 1`` on 189 protocol-v2 test-id episodes (docs/experiments/
+  v2probe-privileged-wait-test-id-21.json): the braking cost 4 balance failures in hesitant episodes the
+  script wins, so it is off.
 
 Everything it reads is in the G1's observation except the partner's identity, which no contestant gets.
 """
@@ -35,7 +38,7 @@ class PrivilegedReference:
     reference = True           #: the board shows it as a reference row, not a contestant
 
     def __init__(self, checkpoint: str | None = None, kp: float = 1.0, ki: float = 0.5, i_max: float = 0.4,
-                 dt: float = 0.5, stop_speed: float = 0.05, hold: float = 1.0):
+                 dt: float = 0.5, stop_speed: float = 0.05, hold: float = 0.0):
         self.kp, self.ki, self.i_max, self.dt = float(kp), float(ki), float(i_max), float(dt)
         self.stop_speed, self.hold = float(stop_speed), float(hold)
         self.config = {"kp": self.kp, "ki": self.ki, "i_max_m_s": self.i_max, "dt_s": self.dt,

@@ -28,7 +28,8 @@ def test_integral_action_grows_under_a_constant_offset_and_is_bounded():
 
 
 def test_it_waits_only_for_a_stopped_hesitant_or_fatigued_partner():
-    agent = PrivilegedReference()
+    assert PrivilegedReference().hold == 0.0                          # off by default (measured: it hurts)
+    agent = PrivilegedReference(hold=1.0)
     agent.reset(0)
     assert agent.act(obs())["g1"][0] == 0.0                            # no partner known: never waits
     agent.observe_partner({"model": "hesitant", "params": {}})
