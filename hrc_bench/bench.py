@@ -206,7 +206,7 @@ class _Probe:
 
     def attach(self, env) -> None:
         import pybullet as p
-        client = env.scene.client
+        client = env.world.client
         step = p.stepSimulation
         t = self.t
 
@@ -216,7 +216,7 @@ class _Probe:
             t["physics"] += time.perf_counter() - t0
             self.ticks += 1
 
-        g1, human = env.g1, env.human
+        g1, human = env.world.g1, env.world.human
         g1_pre, human_pre = type(g1).pre_step.__get__(g1), type(human).pre_step.__get__(human)
 
         def g1_pre_step(dt):
@@ -233,7 +233,7 @@ class _Probe:
             human_pre(dt)
             t["human_pre_step"] += time.perf_counter() - t0
 
-        env.scene.step, g1.pre_step, human.pre_step = physics, g1_pre_step, human_pre_step
+        env.world.scene.step, g1.pre_step, human.pre_step = physics, g1_pre_step, human_pre_step
 
     def take(self) -> dict:
         """Times [s] since the last call, and "ticks": the physics steps taken."""
@@ -255,7 +255,7 @@ def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
         env.reset(seed=cfg.seed)
     try:
         # floor: the world as reset left it (motors hold the last targets, constraints in place), stepped raw
-        c = env.scene.client
+        c = env.world.client
         for _ in range(min(60, cfg.raw_steps)):
             p.stepSimulation(physicsClientId=c)
         raw = []
@@ -292,11 +292,11 @@ def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
         part = {k: float(np.median([d[k] for d in parts])) for k in parts[0]}
         part["rest"] = max(0.0, step_s - sum(part.values()))
         n_sub = float(np.median(ticks))  # physics steps per policy step (120 unless a drop cut one short)
-        sim_s = n_sub * env.scene.dt
+        sim_s = n_sub * env.world.dt
     finally:
         env.close()
     return {"raw_step_us": raw_s * 1e6, "raw_steps_per_s": 1.0 / raw_s,
-            "raw_real_time_factor": env.scene.dt / raw_s,
+            "raw_real_time_factor": env.world.dt / raw_s,
             "env_step_ms": step_s * 1e3, "env_step_p90_ms": float(np.percentile(steps, 90)) * 1e3,
             "physics_steps_per_s": n_sub / step_s, "real_time_factor": sim_s / step_s,
             "ratio_env_to_raw": step_s / (n_sub * raw_s),

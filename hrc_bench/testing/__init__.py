@@ -21,11 +21,13 @@ class ConformanceError(HRCError):
 
 
 def start_contacts(core) -> list[str]:
-    """Names of bodies (object, g1, human) touching or penetrating a wall right after reset."""
-    c = core.scene.client
+    """Names of bodies (object, g1, human) touching or penetrating a wall right after reset.
+    core: an env's ``HRCCore`` (``env.unwrapped.core`` / ``penv.core``)."""
+    world = core.world
+    c = world.client
     bad = []
-    for name, body in (("object", core.obj.body), ("g1", core.g1.body_id), ("human", core.human.body)):
-        for w in core.scene.walls:
+    for name, body in world.bodies().items():
+        for w in world.scene.walls:
             if p.getClosestPoints(body, w, 0.0, physicsClientId=c):
                 bad.append(name)
                 break
@@ -39,12 +41,13 @@ def goal_clear(core, margin: float = 0.0) -> bool:
     x0, x1, y0, y1 = spec.arena
     if not (x0 <= g.x <= x1 and y0 <= g.y <= y1):
         return False
-    c = core.scene.client
-    pos, orn = p.getBasePositionAndOrientation(core.obj.body, physicsClientId=c)
-    p.resetBasePositionAndOrientation(core.obj.body, [g.x, g.y, spec.object.carry_height],
+    world = core.world
+    c, obj = world.client, world.bodies()["object"]
+    pos, orn = p.getBasePositionAndOrientation(obj, physicsClientId=c)
+    p.resetBasePositionAndOrientation(obj, [g.x, g.y, spec.object.carry_height],
                                       p.getQuaternionFromEuler([0, 0, g.yaw]), physicsClientId=c)
-    clear = not any(p.getClosestPoints(core.obj.body, w, margin, physicsClientId=c) for w in core.scene.walls)
-    p.resetBasePositionAndOrientation(core.obj.body, pos, orn, physicsClientId=c)
+    clear = not any(p.getClosestPoints(obj, w, margin, physicsClientId=c) for w in world.scene.walls)
+    p.resetBasePositionAndOrientation(obj, pos, orn, physicsClientId=c)
     return clear
 
 

@@ -84,11 +84,11 @@ def test_out_of_range_is_clipped_to_exactly_the_clipped_action(api):
         out_raw = _step(api, envs[0], OVER, human=-OVER)
         out_clipped = _step(api, envs[1], clipped, human=-clipped)
         expected_g1 = to_command(u_base["g1"], clipped, cores[0].cfg.action)
-        assert cores[0].last_u["g1"].tobytes() == expected_g1.tobytes()
-        assert cores[1].last_u["g1"].tobytes() == expected_g1.tobytes()
+        assert cores[0].world.last_u["g1"].tobytes() == expected_g1.tobytes()
+        assert cores[1].world.last_u["g1"].tobytes() == expected_g1.tobytes()
         if api == "pettingzoo":
             expected_h = to_command(u_base["human"], -clipped, cores[0].cfg.action)
-            assert cores[0].last_u["human"].tobytes() == expected_h.tobytes()
+            assert cores[0].world.last_u["human"].tobytes() == expected_h.tobytes()
         obs_raw, obs_clipped = out_raw[0], out_clipped[0]
         if api == "pettingzoo":
             obs_raw, obs_clipped = np.concatenate(list(obs_raw.values())), np.concatenate(list(obs_clipped.values()))
@@ -123,7 +123,7 @@ def test_physics_blow_up_ends_with_a_labelled_failure():
     e = hrc_bench.parallel_env("HRC-S21-v0")
     e.reset(seed=0)
     core = e.core
-    p.resetBaseVelocity(core.obj.body, [np.nan, 0, 0], [0, 0, 0], physicsClientId=core.scene.client)
+    p.resetBaseVelocity(core.world.bodies()["object"], [np.nan, 0, 0], [0, 0, 0], physicsClientId=core.world.client)
     obs, rew, term, trunc, info = e.step({a: np.zeros(11) for a in e.agents})
     assert term["g1"] and info["g1"]["failure"] == "physics"
     assert all(np.all(np.isfinite(o)) for o in obs.values()) and np.isfinite(rew["g1"])

@@ -14,6 +14,13 @@ def test_layout_is_210_named_slices():
     assert sum(s.stop - s.start for s in SLICES.values()) == 210
 
 
+def _sense(core):
+    """The world as it is now (no step), through the sensing piece's public API: (snapshot, observations)."""
+    snap = core.sensing.read(core.spec, core.world.obj.state())
+    anchors = core.cognition.next_anchors(snap.obj.pose2d)[:, :2]
+    return snap, core.sensing.observe(core.spec, snap, anchors, object_wall_force=0.0)
+
+
 @pytest.fixture
 def env():
     e = hrc_bench.parallel_env("HRC-S21-v0")
@@ -24,14 +31,13 @@ def env():
 
 def test_moving_the_object_shifts_corner_and_com_slices(env):
     core = env.core
-    obj = core.obj.state()
-    before = core._observe(obj)
-    pos, orn = p.getBasePositionAndOrientation(core.obj.body, physicsClientId=core.scene.client)
-    p.resetBasePositionAndOrientation(core.obj.body, [pos[0] + 1.0, pos[1], pos[2]], orn,
-                                      physicsClientId=core.scene.client)
-    after = core._observe(core.obj.state())
+    _, before = _sense(core)
+    body, c = core.world.bodies()["object"], core.world.client
+    pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+    p.resetBasePositionAndOrientation(body, [pos[0] + 1.0, pos[1], pos[2]], orn, physicsClientId=c)
+    snap, after = _sense(core)
     for agent in ("g1", "human"):
-        yaw = core._states[agent].yaw
+        yaw = snap.states[agent].yaw
         shift = np.array([math.cos(yaw), -math.sin(yaw)])  # world +x in the agent's heading frame
         com_b, com_a = before[agent][SLICES["obj_com"]], after[agent][SLICES["obj_com"]]
         np.testing.assert_allclose(com_a[:2] - com_b[:2], shift, atol=1e-4)
@@ -46,12 +52,12 @@ def test_moving_the_object_shifts_corner_and_com_slices(env):
 
 
 def test_rays_see_the_gate_wall(env):
-    obs = env.core._observe(env.core.obj.state())
+    _, obs = _sense(env.core)
     rays = obs["g1"][SLICES["rays"]]
     assert np.all((rays >= 0) & (rays <= 1))
     assert rays.max() > 0  # the S21 gate wall is within the 4 m range of the G1 or the partner is seen
 
 
 def test_contact_flags_show_both_grasps(env):
-    obs = env.core._observe(env.core.obj.state())
+    _, obs = _sense(env.core)
     np.testing.assert_array_equal(obs["g1"][SLICES["contacts"]][:3], [1, 1, 1])

@@ -58,13 +58,13 @@ def test_follower_in_the_env_moves_with_the_robots_push():
     """S21: the G1 behind the table pushes it forward; the follower in front, feeling it, walks forward."""
     env = hrc_bench.parallel_env("HRC-S21-v0", human="follower", anchors="straight", learners=("g1",))
     env.reset(seed=0)
-    x0 = env.core.human.state().base_xy[0]
+    x0 = env.core.world.human.state().base_xy[0]
     a = np.zeros(11, np.float32)
     for _ in range(3):
         _, _, term, trunc, info = env.step({"g1": a})
         if term["g1"] or trunc["g1"]:
             break
-    assert env.core.human.state().base_xy[0] - x0 > 0.05
+    assert env.core.world.human.state().base_xy[0] - x0 > 0.05
     env.close()
 
 
@@ -137,10 +137,10 @@ def test_leader_reaches_the_goal_of_a_straight_scenario_with_a_passive_robot():
 def test_every_model_drives_the_human_in_every_scenario(name, sid):
     env = hrc_bench.parallel_env(sid, human=name, anchors="straight", learners=("g1",))
     env.reset(seed=1)
-    x0 = env.core.human.state().base_xy.copy()
+    x0 = env.core.world.human.state().base_xy.copy()
     for _ in range(4):
         _, _, term, trunc, _ = env.step({"g1": np.zeros(11, np.float32)})
         if term["g1"] or trunc["g1"]:
             break
-    assert np.all(np.isfinite(env.core.human.state().base_xy))
+    assert np.all(np.isfinite(env.core.world.human.state().base_xy))
     env.close()
