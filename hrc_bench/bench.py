@@ -274,18 +274,18 @@ def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
                 env.reset(seed=cfg.seed + resets)
             probe.attach(env)
             for _ in range(cfg.warmup_steps if resets == 0 else 0):
-                if not env.done:
+                if not env.task.done:
                     env.step({})
             resets += 1
             probe.take()
-            while not env.done and len(steps) < cfg.env_steps:
+            while not env.task.done and len(steps) < cfg.env_steps:
                 t0 = time.perf_counter()
                 env.step({})
                 steps.append(time.perf_counter() - t0)
                 parts.append(probe.take())
                 ticks.append(parts[-1].pop("ticks"))
-            if env.done:
-                ends[env.failure or "success"] = ends.get(env.failure or "success", 0) + 1
+            if env.task.done:
+                ends[env.task.failure or "success"] = ends.get(env.task.failure or "success", 0) + 1
         if not steps:
             raise RuntimeError(f"{scenario}: every episode ended during the warm-up; use warmup_steps=0")
         step_s = float(np.median(steps))

@@ -124,3 +124,22 @@ class ScenarioSpec:
     def to_dict(self) -> dict:
         """JSON-serialisable form, written into every result."""
         return asdict(self)
+
+    def start_pose(self, rng, perturbation=None) -> Pose2D:
+        """The object's start in one episode: ``start`` moved by ``perturbation`` (dx [m], dy [m], dyaw [rad]),
+        or else by offsets drawn uniformly within ±``start_jitter`` from ``rng`` (a numpy Generator; three
+        draws, dx first)."""
+        if perturbation is not None:
+            dx, dy, dyaw = (float(v) for v in perturbation)
+        else:
+            jx, jy, jyaw = self.start_jitter
+            dx, dy, dyaw = rng.uniform(-jx, jx), rng.uniform(-jy, jy), rng.uniform(-jyaw, jyaw)
+        return Pose2D(self.start.x + dx, self.start.y + dy, self.start.yaw + dyaw)
+
+
+def load_scenario(scenario_id: str) -> ScenarioSpec:
+    """The registered scenario ``scenario_id`` (entry-point group ``hrc_bench.scenarios``: a spec or a
+    callable returning one). Raises UnknownNameError listing the registered ids."""
+    from hrc_bench import plugins
+    spec = plugins.load("scenarios", scenario_id)
+    return spec() if callable(spec) else spec

@@ -53,17 +53,17 @@ class HRCParallelEnv(ParallelEnv):
         return spaces.Box(-1.0, 1.0, shape=(11,), dtype=np.float32)
 
     def reset(self, seed=None, options=None):
-        obs = self.core.reset(seed=seed, options=options)
+        """``({agent: (210,) float32}, {agent: info})``; the reset's info has every key a step's has
+        (hrc_bench.task.transport.INFO_KEYS), at t = 0 with zero forces and reward terms."""
+        obs, info = self.core.reset(seed=seed, options=options)
         self.agents = list(self.possible_agents)
-        info = {"t": 0.0, "success": False, "failure": None, "anchors": self.core.cognition.anchors.tolist(),
-                "anchor_provider": self.core.cognition.provider_ids, "hand_force": [[0.0] * 3] * 2}
         return {a: obs[a] for a in self.agents}, {a: dict(info) for a in self.agents}
 
     def step(self, actions):
         """``actions``: one action (11,) for each agent in ``agents``, read by the action rule
         (:func:`hrc_bench.task.action.validate_actions`: ``ActionError`` for NaN/inf or a wrong shape,
         ``UnknownNameError`` for an agent that is not acting; values outside [-1, 1] are clipped)."""
-        self.core.require_running("step()")  # before the actions: with no episode, no agent is acting
+        self.core.life.require_running("step()")  # before the actions: with no episode, no agent is acting
         obs, rew, term, trunc, info = self.core.step(validate_actions(actions, self.agents))
         out = ({a: obs[a] for a in self.agents}, {a: float(rew) for a in self.agents},
                {a: bool(term) for a in self.agents}, {a: bool(trunc) for a in self.agents},
@@ -73,7 +73,7 @@ class HRCParallelEnv(ParallelEnv):
         return out
 
     def render(self):
-        self.core.require_open("render()")
+        self.core.life.require_open("render()")
         if self.render_mode == "rgb_array":
             return self.core.render_rgb()
         return None
@@ -86,6 +86,4 @@ class HRCParallelEnv(ParallelEnv):
 
     def state(self) -> np.ndarray:
         """Global state for centralised critics: both agents' current observations, g1 then human."""
-        self.core.require_reset("state()")
-        obs = self.core._obs_cache
-        return np.concatenate([obs["g1"], obs["human"]])
+        return self.core.state()

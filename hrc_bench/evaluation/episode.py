@@ -203,7 +203,7 @@ class EpisodeWorker:
                 if recorder is not None:
                     recorder.add(env.render())
                 for a in list(infos):
-                    if isinstance(infos[a], dict) and "episode" in infos[a]:
+                    if isinstance(infos[a], dict) and infos[a].get("episode") is not None:
                         episode = infos[a]["episode"]
                 live = [a for a in live if not (terms.get(a, False) or truncs.get(a, False))]
             if episode is None:

@@ -93,3 +93,18 @@ class PartnerModel(Protocol):
 
     def act(self, obs: np.ndarray, ctx: PartnerContext) -> np.ndarray:
         """Return the human's action a, shape (11,), values in [-1, 1]."""
+
+
+def make_partner(name: str, params: dict | None = None) -> PartnerModel:
+    """The registered partner model ``name`` (group ``hrc_bench.humans``) built with ``params``. Raises
+    UnknownNameError listing the registered names, or, for a parameter it does not take, its valid ones."""
+    import dataclasses
+
+    from hrc_bench import plugins
+    from hrc_bench.errors import UnknownNameError
+    factory = plugins.load("humans", name)
+    try:
+        return factory(**(params or {}))
+    except TypeError as exc:
+        valid = [f.name for f in dataclasses.fields(factory.Params)] if hasattr(factory, "Params") else []
+        raise UnknownNameError(f"parameter of partner {name!r}", str(exc), valid) from exc

@@ -94,3 +94,12 @@ def agent_command(base_xy: np.ndarray, yaw: float, obj_xy: np.ndarray, obj_yaw: 
     u[C.WZ] = w
     u[C.HCOM], u[C.PITCH] = posture
     return u
+
+
+def nominal_command(state, obj, placement, posture: tuple[float, float], path: np.ndarray, path_yaw: np.ndarray,
+                    cfg: NominalConfig) -> np.ndarray:
+    """u_base (11,) of one agent: :func:`object_twist` along ``path`` (N, 2) / ``path_yaw`` (N,), then
+    :func:`agent_command` for the agent's measured ``state`` (base_xy (2,), yaw), the object's state ``obj``
+    (pos (3,), yaw), its ``placement`` (object frame) and nominal ``posture`` (H_com [m], pitch [rad])."""
+    v, w = object_twist(obj.pos[:2], obj.yaw, path, path_yaw, cfg)
+    return agent_command(state.base_xy, state.yaw, obj.pos[:2], obj.yaw, placement, v, w, posture, cfg)
