@@ -5,7 +5,7 @@ One run measures, on this machine:
 | section    | what                                                                                      |
 |------------|-------------------------------------------------------------------------------------------|
 | floor      | raw ``p.stepSimulation`` of each scenario's world (the env's own world right after reset: floor, walls, object, G1 URDF under position motors holding its pose, human capsule, the base constraints, same rate and solver iterations) with no controller, sensors or Python logic |
-| env        | wall time of one policy step (120 physics steps: WBC, partner, grasps, sensors, observation) with the robot-script action (a = 0) and the default partner/anchors; physics steps/s; real-time factor = simulated / wall seconds; ratio env ÷ (120 × raw step) |
+| env        | wall time of one policy step (120 physics steps: WBC, partner, grasps, sensors, observation) with the robot-script action (a = 0) and the default partner/anchors; physics steps/s; real-time factor = simulated / wall seconds; ratio env ÷ (120 × raw step); its breakdown by the engine's timing hooks (``hrc_bench.env.timing``) |
 | controller | QP build + solve median / p99 [µs] and the controller tick, model only, random 2 Hz commands |
 | evaluation | ``evaluate`` (robot-script, local pool) with 1 and 2 workers: episodes/min, env steps/s, scaling |
 | training   | the rollout collector (``hrc_bench_agents.common.rollout.collect``) with 1 and 2 worker processes |
@@ -195,63 +195,18 @@ def bench_controller(ticks: int, seed: int = 0) -> dict:
 
 
 # ----------------------------------------------------------------------------------------- floor and env
-class _Probe:
-    """Wall time spent in the physics step, the G1's WBC ticks and the human body, per env step; re-attached
-    after every reset (the world is rebuilt). Instance attributes only: the env's code is not touched."""
-
-    def __init__(self):
-        self.t = {"physics": 0.0, "g1_pre_step": 0.0, "human_pre_step": 0.0}
-        self.ticks = 0
-        self.wbc_ticks: list[float] = []
-
-    def attach(self, env) -> None:
-        import pybullet as p
-        client = env.world.client
-        step = p.stepSimulation
-        t = self.t
-
-        def physics():
-            t0 = time.perf_counter()
-            step(physicsClientId=client)
-            t["physics"] += time.perf_counter() - t0
-            self.ticks += 1
-
-        g1, human = env.world.g1, env.world.human
-        g1_pre, human_pre = type(g1).pre_step.__get__(g1), type(human).pre_step.__get__(human)
-
-        def g1_pre_step(dt):
-            due = g1._t_acc + dt + 1e-9 >= g1.ctrl.dt
-            t0 = time.perf_counter()
-            g1_pre(dt)
-            d = time.perf_counter() - t0
-            t["g1_pre_step"] += d
-            if due:
-                self.wbc_ticks.append(d)
-
-        def human_pre_step(dt):
-            t0 = time.perf_counter()
-            human_pre(dt)
-            t["human_pre_step"] += time.perf_counter() - t0
-
-        env.world.scene.step, g1.pre_step, human.pre_step = physics, g1_pre_step, human_pre_step
-
-    def take(self) -> dict:
-        """Times [s] since the last call, and "ticks": the physics steps taken."""
-        out = dict(self.t, ticks=self.ticks)
-        for k in self.t:
-            self.t[k] = 0.0
-        self.ticks = 0
-        return out
-
-
 def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
-    """Floor and env cost of one scenario, in one env instance (default partner and anchors)."""
+    """Floor and env cost of one scenario, in one env instance (default partner and anchors). The breakdown
+    of a step comes from the engine's own timing hooks (``hrc_bench.env.timing``: physics, controller,
+    partner, sensing, cognition; the rest is the remainder)."""
     import pybullet as p
 
     from hrc_bench.env.core import HRCCore
+    from hrc_bench.env.timing import StepTimers
 
+    timers = StepTimers(keep=("controller",))  # every WBC tick's duration, for its in-env statistics
     with quiet_stdout():
-        env = HRCCore(scenario)
+        env = HRCCore(scenario, timers=timers)
         env.reset(seed=cfg.seed)
     try:
         # floor: the world as reset left it (motors hold the last targets, constraints in place), stepped raw
@@ -267,23 +222,22 @@ def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
         # env: policy steps with a = 0 for the G1 (robot-script) and the partner model for the human. Every step
         # is timed, including the first after a reset (some scenarios fail at their first step, e.g. S32 on
         # tilt); resets are not timed and are capped at env_steps + 2.
-        probe = _Probe()
         steps, parts, ticks, ends, resets = [], [], [], {}, 0
         while len(steps) < cfg.env_steps and resets < cfg.env_steps + 2:
             with quiet_stdout():
                 env.reset(seed=cfg.seed + resets)
-            probe.attach(env)
             for _ in range(cfg.warmup_steps if resets == 0 else 0):
                 if not env.task.done:
                     env.step({})
             resets += 1
-            probe.take()
+            timers.take()
             while not env.task.done and len(steps) < cfg.env_steps:
                 t0 = time.perf_counter()
                 env.step({})
                 steps.append(time.perf_counter() - t0)
-                parts.append(probe.take())
-                ticks.append(parts[-1].pop("ticks"))
+                seconds, calls = timers.take()
+                parts.append(seconds)
+                ticks.append(calls["physics"])
             if env.task.done:
                 ends[env.task.failure or "success"] = ends.get(env.task.failure or "success", 0) + 1
         if not steps:
@@ -292,6 +246,7 @@ def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
         part = {k: float(np.median([d[k] for d in parts])) for k in parts[0]}
         part["rest"] = max(0.0, step_s - sum(part.values()))
         n_sub = float(np.median(ticks))  # physics steps per policy step (120 unless a drop cut one short)
+        wbc_ticks = timers.durations["controller"]
         sim_s = n_sub * env.world.dt
     finally:
         env.close()
@@ -302,7 +257,7 @@ def bench_scenario(scenario: str, cfg: BenchConfig) -> dict:
             "ratio_env_to_raw": step_s / (n_sub * raw_s),
             "breakdown_ms": {k: v * 1e3 for k, v in part.items()},
             "in_env_physics_step_us": part["physics"] / n_sub * 1e6,
-            "wbc_tick_in_env": timing_stats(probe.wbc_ticks) if probe.wbc_ticks else None,
+            "wbc_tick_in_env": timing_stats(wbc_ticks) if wbc_ticks else None,
             "timed_steps": len(steps), "resets": resets, "episode_ends": ends}
 
 

@@ -16,10 +16,10 @@ from hrc_bench.control import command as C
 from hrc_bench.env.config import EnvConfig
 from hrc_bench.env.lifecycle import Lifecycle
 from hrc_bench.env.sensing import Sensing
+from hrc_bench.env.timing import timed
 from hrc_bench.humans.base import PartnerContext, make_partner
 from hrc_bench.scenario import load_scenario
-from hrc_bench.task import action as A
-from hrc_bench.task import observation as O
+from hrc_bench.task import action as A, observation as O
 from hrc_bench.task.nominal import nominal_command
 from hrc_bench.task.transport import TransportTask
 from hrc_bench.world.camera import third_person
@@ -33,21 +33,20 @@ class HRCCore:
     episode's ``t`` [s] and ``steps``), ``cognition``, ``partner``, ``life`` (env/lifecycle.py: ``reset()``
     starts an episode; ``step()`` before it raises ``ResetNeededError``, after it ended ``EpisodeOverError``;
     after ``close()`` every call but ``close()`` raises ``EnvClosedError``); ``spec`` (the ScenarioSpec; a
-    replacement takes effect at the next ``reset()``) and ``cfg`` (EnvConfig).
+    replacement takes effect at the next ``reset()``), ``cfg`` (EnvConfig) and ``timers`` (None, or a
+    ``Timers`` that ``step()`` reports its sections' wall time to, env/timing.py).
     """
 
     def __init__(self, scenario_id: str, human: str = "follower", human_params: dict | None = None,
-                 anchors: str = "oracle", config=None, gui: bool = False, partner_id: str | None = None):
+                 anchors: str = "oracle", config=None, gui: bool = False, partner_id: str | None = None,
+                 timers=None):
         self.spec, self.scenario_id, self.cfg = load_scenario(scenario_id), scenario_id, EnvConfig.from_any(config)
         self.partner = make_partner(human, human_params)
         self.partner_name, self.partner_id, self.anchor_provider = human, partner_id or f"{human}-default", anchors
         self.cognition = CognitionLayer.make(anchors, self.cfg.replan)
         self.world = World(self.spec, self.cfg, gui=gui)
         self.sensing, self.task = Sensing(self.world), TransportTask(self.cfg)
-        self.life, self._fresh = Lifecycle(scenario_id, self.task), True
-        self.n_sub = int(round(self.cfg.physics.physics_hz / self.cfg.policy_hz))  # physics ticks per step
-        self.dt_policy = self.n_sub * self.world.dt  # [s]
-        self.tilt_every = max(1, int(round(self.cfg.physics.physics_hz / self.cfg.tilt_sample_hz)))
+        self.life, self.timers, self._fresh = Lifecycle(scenario_id, self.task), timers, True
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict[str, np.ndarray], dict]:
         """Start an episode; returns ``({agent: (210,) float32}, info)``. options: ``start_perturbation``
@@ -85,20 +84,24 @@ class HRCCore:
             return self._physics_failure()
         u_base = {a: self.nominal(a, obj) for a in AGENTS}
         if "human" not in acts:
-            acts["human"] = self._partner_action(u_base["human"])
+            with timed(self.timers, "partner"):
+                acts["human"] = self._partner_action(u_base["human"])
         acts.setdefault("g1", np.zeros(C.DIM))
         world.command({a: A.to_command(u_base[a], acts[a], self.cfg.action) for a in AGENTS})
-        r = self._readings = world.advance(self.n_sub, self.tilt_every)
-        task.record(r, self.dt_policy)
+        r = self._readings = world.advance(self.timers)
+        task.record(r, world.dt_policy)
         obj = world.obj.state()
         if r.blew_up or not world.finite(obj):
             return self._physics_failure()
-        snap = self._snap = self.sensing.read(self.spec, obj)
+        with timed(self.timers, "sensing"):
+            snap = self._snap = self.sensing.read(self.spec, obj)
         rew, terms, terminated, truncated = task.judge(obj, snap.states["g1"], r.wall_force, self.cognition.path)
-        replanned = self.cognition.update(task.t, snap.views, obj.pose2d)
+        with timed(self.timers, "cognition"):
+            replanned = self.cognition.update(task.t, snap.views, obj.pose2d)
         if replanned:
             task.replanned(self.cognition.path, obj.pos[:2])
-        self._obs = self._observe(snap)
+        with timed(self.timers, "sensing"):
+            self._obs = self._observe(snap)
         return self._obs, rew, terminated, truncated, task.info(self.cognition, obj, snap.states["g1"],
                                                                 r.hand_force["human"], terms, replanned)
 
@@ -110,7 +113,7 @@ class HRCCore:
                                self.cognition.path_yaw, self.cfg.nominal)
 
     def _partner_action(self, u_base: np.ndarray) -> np.ndarray:
-        ctx = PartnerContext(self.task.t, self.dt_policy, u_base, np.asarray(self.cfg.action.scale),
+        ctx = PartnerContext(self.task.t, self.world.dt_policy, u_base, np.asarray(self.cfg.action.scale),
                              self._readings.hand_force["human"].copy(), self._snap.states["human"].yaw)
         return A.validate(self.partner.act(self._obs["human"], ctx), "human (partner model)")
 
@@ -141,14 +144,13 @@ class HRCCore:
 
     def describe(self) -> dict:
         """What this env is: scenario, partner, anchor provider, resolved config, package versions."""
-        from hrc_bench.versions import installed
+        from hrc_bench.versions import ENV_DISTRIBUTIONS, installed
         self.life.require_open("describe()")
         return {"scenario_id": self.scenario_id, "scenario": self.spec.to_dict(),
                 "partner": {"id": self.partner_id, "model": self.partner_name, "version": self.partner.id,
                             "params": self.partner.params},
                 "anchors": self.anchor_provider, "config": self.cfg.to_dict(),
-                "versions": installed(("hrc-bench", "pybullet", "pin", "osqp", "gymnasium", "pettingzoo", "numpy",
-                                       "example-robot-data"))}
+                "versions": installed(ENV_DISTRIBUTIONS)}
 
     def close(self) -> None:
         if self.life.close():

@@ -128,12 +128,13 @@ class G1Robot:
         """forces (2, 3) [N] world: what the object exerts on the left/right hand (used by the ZMP)."""
         self._hand_forces[:] = forces
 
-    def pre_step(self, dt: float) -> None:
-        """Call before every physics step of dt [s]; runs the WBC when one of its periods has elapsed."""
+    def pre_step(self, dt: float) -> bool:
+        """Call before every physics step of dt [s]; runs the WBC when one of its periods has elapsed.
+        Returns whether it did."""
         self._t_acc += dt
         T = self.ctrl.dt
         if self._t_acc + 1e-9 < T:
-            return
+            return False
         n = int((self._t_acc + 1e-9) // T)  # > 1 only when the WBC runs faster than the physics
         self._t_acc -= n * T
         q_meas = self.measured_q()
@@ -148,6 +149,7 @@ class G1Robot:
         for _ in range(n):
             q = self.ctrl.tick()
         self._apply(q, self.ctrl.v_ref)
+        return True
 
     def state(self) -> G1State:
         """Measured state, from PyBullet's joint states and base pose."""

@@ -12,10 +12,14 @@ Everything lives in one PyBullet client, in the world frame (x, y on the floor, 
 
 The world decides nothing: it places the bodies, ticks the physics and reports what happened
 (:class:`StepReadings`: forces, wall contacts, a grasp that broke, a non-finite state); the task judges.
+Rates: ``dt`` = 1 / physics_hz [s] per tick; one policy step is ``n_sub`` = physics_hz / policy_hz ticks
+(``dt_policy`` [s]), the object and the wall contacts sampled every ``sample_every`` ticks (tilt_sample_hz).
+Optional ``timers`` (env/timing.py) get the wall time of the physics, controller and partner sections.
 """
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,6 +90,9 @@ class World:
         self._gui = gui
         self.scene, self.g1 = None, None
         self.build(spec)
+        self.n_sub = int(round(cfg.physics.physics_hz / cfg.policy_hz))
+        self.dt_policy = self.n_sub * self.dt
+        self.sample_every = max(1, int(round(cfg.physics.physics_hz / cfg.tilt_sample_hz)))
 
     def build(self, spec: ScenarioSpec) -> None:
         """(Re)build the world of ``spec``. PyBullet keeps solver warm-start state that ``restoreState`` does
@@ -163,18 +170,27 @@ class World:
         self.last_u = u
 
     # ------------------------------------------------------------------ physics
-    def tick(self, check_breaks: bool = True) -> tuple[np.ndarray, np.ndarray, bool]:
+    def tick(self, check_breaks: bool = True, timers=None) -> tuple[np.ndarray, np.ndarray, bool]:
         """One physics step: the bodies' controllers, the grasps' forces, ``stepSimulation``. Returns the G1's
         and the human's hand forces (2, 3) [N] world, and whether a grasp broke (if ``check_breaks``)."""
-        dt = self.dt
+        dt, clock = self.dt, time.perf_counter
         self.kinematics.update()  # one read of the object's state for the four grasps
-        self.g1.pre_step(dt)
+        t0 = clock()
+        wbc = self.g1.pre_step(dt)
+        t1 = clock()
         self.human.pre_step(dt)
+        t2 = clock()
         states = p.getLinkStates(self.g1.body_id, list(self.g1.hand_links), computeLinkVelocity=1,
                                  physicsClientId=self.client)
         for g, ls in zip(self.g1_grasps, states):
             g.apply(np.asarray(ls[4]), np.asarray(ls[6]))
+        t3 = clock()
         self.scene.step()
+        if timers is not None:
+            timers.add("physics", clock() - t3)
+            timers.add("partner", t2 - t1)
+            if wbc:
+                timers.add("controller", t1 - t0)
         fg = np.array([g.force() for g in self.g1_grasps])
         fh = np.array([g.force() for g in self.human.grasps])
         self.g1.set_hand_forces(fg)
@@ -184,14 +200,15 @@ class World:
             broke |= any(g.check_break(f, dt) for g, f in zip(self.human.grasps, fh))
         return fg, fh, broke
 
-    def advance(self, n_sub: int, sample_every: int) -> StepReadings:
+    def advance(self, timers=None) -> StepReadings:
         """One policy step: ``n_sub`` ticks, the object and wall contacts sampled every ``sample_every`` ticks;
         stops early when a grasp breaks or a sampled state is non-finite."""
+        n_sub, sample_every = self.n_sub, self.sample_every
         force = {a: np.zeros((2, 3)) for a in AGENTS}
         wall = {"object": 0.0, "g1": 0.0, "human": 0.0}
         mags, tilts, broke, blew_up = [], [], False, False
         for k in range(n_sub):
-            fg, fh, broke = self.tick()
+            fg, fh, broke = self.tick(timers=timers)
             force["g1"] += fg
             force["human"] += fh
             mags.append(np.linalg.norm(fh, axis=1))

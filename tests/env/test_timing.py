@@ -1,0 +1,28 @@
+"""The engine's timing hooks (hrc_bench/env/timing.py): each section reported as often as documented, and
+timing changes nothing the env does."""
+import numpy as np
+
+from hrc_bench.env.core import HRCCore
+from hrc_bench.env.timing import SECTIONS, StepTimers
+
+
+def test_a_step_reports_each_section_and_behaves_the_same():
+    timed, plain = HRCCore("HRC-S11-v0", anchors="straight", timers=StepTimers(keep=("controller",))), \
+        HRCCore("HRC-S11-v0", anchors="straight")
+    try:
+        for core in (timed, plain):
+            core.reset(seed=0)
+        timed.timers.take()
+        out_t, out_p = timed.step({}), plain.step({})
+        seconds, calls = timed.timers.take()
+        world = timed.world
+        wbc_per_step = world.dt_policy / world.g1.ctrl.dt  # WBC ticks in one policy step (60)
+        assert calls == {"physics": world.n_sub, "controller": round(wbc_per_step), "partner": world.n_sub + 1,
+                         "sensing": 2, "cognition": 1}
+        assert set(seconds) == set(SECTIONS) and all(v > 0 for v in seconds.values())
+        assert len(timed.timers.durations["controller"]) == calls["controller"]
+        assert timed.timers.take()[1] == dict.fromkeys(SECTIONS, 0)
+        assert np.array_equal(timed.state(), plain.state()) and out_t[1] == out_p[1]
+    finally:
+        timed.close()
+        plain.close()
