@@ -94,7 +94,7 @@ class HRCCore:
         if r.blew_up or not world.finite(obj):
             return self._physics_failure()
         with timed(self.timers, "sensing"):
-            snap = self._snap = self.sensing.read(self.spec, obj)
+            snap = self._snap = self.sensing.read(task.spec, obj)
         rew, terms, terminated, truncated = task.judge(obj, snap.states["g1"], r.wall_force, self.cognition.path)
         with timed(self.timers, "cognition"):
             replanned = self.cognition.update(task.t, snap.views, obj.pose2d)
@@ -108,9 +108,9 @@ class HRCCore:
     def nominal(self, agent: str, obj=None) -> np.ndarray:
         """u_base (11,) of ``agent``: the nominal controller (task/nominal.py) at the object's state ``obj``
         (default: now) and the agent's state of the last reset/step."""
-        return nominal_command(self._snap.states[agent], obj or self.world.obj.state(), getattr(self.spec, agent),
-                               self.world.body(agent).nominal_posture(), self.cognition.path,
-                               self.cognition.path_yaw, self.cfg.nominal)
+        return nominal_command(self._snap.states[agent], obj or self.world.obj.state(),
+                               getattr(self.task.spec, agent), self.world.body(agent).nominal_posture(),
+                               self.cognition.path, self.cognition.path_yaw, self.cfg.nominal)
 
     def _partner_action(self, u_base: np.ndarray) -> np.ndarray:
         ctx = PartnerContext(self.task.t, self.world.dt_policy, u_base, np.asarray(self.cfg.action.scale),
@@ -119,7 +119,7 @@ class HRCCore:
 
     def _observe(self, snap) -> dict[str, np.ndarray]:
         anchors = self.cognition.next_anchors(snap.obj.pose2d, O.N_ANCHORS)[:, :2]
-        return self.sensing.observe(self.spec, snap, anchors, self._readings.wall_force["object"])
+        return self.sensing.observe(self.task.spec, snap, anchors, self._readings.wall_force["object"])
 
     def _physics_failure(self):
         self.task.fail_physics()
