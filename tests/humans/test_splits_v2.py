@@ -85,3 +85,26 @@ def test_a_third_party_model_with_ranges_joins_the_splits(monkeypatch):
 def test_unknown_split_names_the_valid_ones():
     with pytest.raises(UnknownNameError, match="test-ood"):
         splits.v2_partners("validation")
+
+
+def test_a_planted_pause_yields_less_to_the_pull():
+    """hesitant's `plant` reaches the body: paused from 0.5 s on, a partner that plants its feet is pulled
+    along less than one that yields (the G1 keeps walking the plan)."""
+    import hrc_bench
+    from hrc_bench.task.observation import DIM, SLICES
+    pos = slice(DIM + SLICES["ego_pos"].start, DIM + SLICES["ego_pos"].stop)   # the human's, in state()
+
+    def human_travel(plant):
+        env = hrc_bench.parallel_env("HRC-S11-v0", human="hesitant", learners=("g1",),
+                                     human_params={"go_s": (0.5, 0.5), "stop_s": (30.0, 30.0), "plant": plant})
+        try:
+            env.reset(seed=3)
+            start = env.state()[pos].copy()                  # the human's base relative to the goal
+            for _ in range(6):
+                env.step({"g1": np.zeros(11, np.float32)})
+            return float(np.linalg.norm(env.state()[pos] - start))
+        finally:
+            env.close()
+
+    yielding, planted = human_travel(0.0), human_travel(1.0)
+    assert planted < yielding - 0.05, (planted, yielding)
