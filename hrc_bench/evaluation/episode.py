@@ -27,9 +27,10 @@ from hrc_bench.errors import HRCError
 from hrc_bench.evaluation.manifest import EpisodeSpec
 from hrc_bench.task.action import validate_actions
 
-METRIC_KEYS = ("success", "failure", "duration_s", "tilt_rate_deg_s", "max_tilt_deg", "drop",
-               "mean_hand_force_n", "peak_hand_force_n", "path_deviation_m", "final_pos_error_m",
-               "final_yaw_error_deg", "steps")
+from hrc_bench.task.metrics import episode_metric_names
+
+METRIC_KEYS = episode_metric_names()
+"""The keys of ``info["episode"]`` an episode entry keeps (defined once, in the task)."""
 
 
 class AgentTimeout(HRCError, TimeoutError):

@@ -162,6 +162,34 @@ def _ms_cell(mean, std) -> str:
     return f"{mean:.1f} ± {std:.1f}" if std is not None else f"{mean:.1f}"
 
 
+TEAM_ROWS = (("concurrent_motion", "Concurrent motion (share of time both move)", "mean", 1),
+             ("idle_g1", "G1 idle while the human moves (share)", "mean", 1),
+             ("idle_human", "Human idle while the G1 moves (share)", "mean", 1),
+             ("lead_lag_s", "Leader–follower delay (s; > 0: the human leads)", "median", 1),
+             ("object_jerk_rms", "Object jerk, RMS (m/s³)", "mean", 1),
+             ("hand_force_p95_n", "Human hand force, 95th percentile (N)", "mean", 1),
+             ("hand_force_peak_n", "Human hand force, peak (N)", "max", 1),
+             ("time_over_limit_s", "Time over 140 N, ISO/TS 15066 hand (s per episode)", "mean", 2))
+"""The team metrics on the board (task/team.py): key, label, how episodes are pooled, decimals."""
+
+
+def team_table(groups: dict[str, list[dict]]) -> list[list[str]]:
+    """One row per team metric, one column per agent (its records' episodes pooled); "--" where the records
+    predate the metric. Sampled at the policy rate (2 Hz) from the step-mean hand forces."""
+    rows = []
+    for key, label, how, dec in TEAM_ROWS:
+        cells = []
+        for recs in groups.values():
+            x = [e[key] for r in recs for e in r["episodes"] if e.get(key) is not None and e.get("error") is None]
+            if not x:
+                cells.append("--")
+                continue
+            v = {"mean": np.mean, "median": np.median, "max": np.max}[how](np.asarray(x, float))
+            cells.append(f"{v:.{dec + 1 if abs(v) < 1 else dec}f} (n={len(x)})")
+        rows.append([esc(label)] + cells)
+    return rows
+
+
 def _tables(recs: list[dict]) -> dict:
     """Everything the README and the HTML page show, as rows of already-escaped strings."""
     main = _groups([r for r in recs if r["anchors"] == "oracle"])
@@ -195,6 +223,8 @@ def _tables(recs: list[dict]) -> dict:
                                         for a in ids])
     tilt.append(["**Overall**", ""] + [_ms_cell(pooled[a].overall["tilt_rate_mean"], pooled[a].overall["tilt_rate_std"])
                                        for a in ids])
+
+    team_rows = team_table({a: main[(a, "oracle")] for a in ids})
 
     # SR by partner model: where the agents fail (the same test partners for every row)
     models = sorted({m for a in ids for m in pooled[a].partner_models})
@@ -236,7 +266,8 @@ def _tables(recs: list[dict]) -> dict:
                 a = p.scenarios.get(s)
                 cells += [_sr_cell(a), _ms_cell(a["gamma_mean"], a["gamma_std"]) if a else "--"]
             abl_rows.append([esc(variant), esc(k[0]), esc(k[1])] + cells)
-    return {"ids": ids, "heads": heads, "pooled": pooled, "rows": rows, "sr": sr, "gamma": gamma, "tilt": tilt,
+    return {"team": team_rows, "ids": ids, "heads": heads, "pooled": pooled, "rows": rows, "sr": sr,
+            "gamma": gamma, "tilt": tilt,
             "partners": partner_rows, "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
 
 
@@ -560,7 +591,12 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
                   "## Object tilt rate α̇ (°/s, mean ± std over successful episodes; carried objects only)", "",
                   _md_table(h, t["tilt"]), "",
                   "## Success rate by partner model (SR %, Wilson 95 % interval, all scenarios pooled)", "",
-                  _md_table(["Partner model", "Episodes"] + t["heads"], t["partners"]), ""]
+                  _md_table(["Partner model", "Episodes"] + t["heads"], t["partners"]), "",
+                  "## Team: fluency and human safety (descriptive; episodes pooled, n = episodes with the metric)",
+                  "", _md_table(["Metric"] + t["heads"], t["team"]), "",
+                  "Defined in `hrc_bench/task/team.py` (Hoffman's fluency measures; the 140 N hand limit of "
+                  "ISO/TS 15066:2016 Table A.2), sampled at the policy rate; `--` for records made before the "
+                  "metrics existed.", ""]
     if t["iqm"]:
         parts += ["## IQM over training seeds (SR %, stratified bootstrap 95 % interval)", "",
                   _md_table(IQM_HEAD, t["iqm"]), "",
@@ -621,7 +657,8 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         body += ["<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),
                  "<h2>Object tilt rate α̇ (°/s)</h2>", _html_table(h, t["tilt"]),
                  "<h2>Success rate by partner model</h2>",
-                 _html_table(["Partner model", "Episodes"] + t["heads"], t["partners"])]
+                 _html_table(["Partner model", "Episodes"] + t["heads"], t["partners"]),
+                 "<h2>Team: fluency and human safety</h2>", _html_table(["Metric"] + t["heads"], t["team"])]
     if t["iqm"]:
         body += ["<h2>IQM over training seeds</h2>", _html_table(IQM_HEAD, t["iqm"])]
     if t["abl"]:

@@ -142,10 +142,15 @@ def _scenario_meta(sid: str, describe: dict | None) -> dict:
     return {"category": cat, "carried": carried, "spec": spec}
 
 
-EPISODE_KEYS = ("index", "scenario_id", "episode", "partner_id", "seed", "agent_seed", "start_perturbation",
-                "error", "success", "failure", "duration_s", "tilt_rate_deg_s", "max_tilt_deg", "drop",
-                "mean_hand_force_n", "peak_hand_force_n", "path_deviation_m", "final_pos_error_m",
-                "final_yaw_error_deg", "steps", "wall_s", "decision_ms_mean", "decision_ms_max")
+def _episode_keys() -> tuple[str, ...]:
+    from hrc_bench.task.metrics import episode_metric_names
+    return (("index", "scenario_id", "episode", "partner_id", "seed", "agent_seed", "start_perturbation", "error")
+            + episode_metric_names() + ("wall_s", "decision_ms_mean", "decision_ms_max"))
+
+
+EPISODE_KEYS = _episode_keys()
+"""What a record keeps of each episode: its manifest entry, the task's metrics (one list, task/metrics.py)
+and the wall-clock figures."""
 
 
 def build_record(cfg, manifest, episodes: list[dict], agent: dict, git: tuple[str, bool | None] | None = None) -> dict:

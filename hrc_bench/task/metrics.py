@@ -43,6 +43,15 @@ class EpisodeMetrics:
         return asdict(self)
 
 
+def episode_metric_names() -> tuple[str, ...]:
+    """Every key of ``info["episode"]``: :class:`EpisodeMetrics`' fields, then the team metrics
+    (task/team.py). The one list evaluation, records and the schema test read."""
+    from dataclasses import fields
+
+    from hrc_bench.task.team import TeamMetrics
+    return tuple(f.name for f in fields(EpisodeMetrics)) + TeamMetrics.KEYS
+
+
 class MetricTracker:
     """The running statistics of one episode, closed into :class:`EpisodeMetrics` by :meth:`metrics`.
 

@@ -37,6 +37,7 @@ import numpy as np
 
 from hrc_bench.geometry import closest_on_path, wrap
 from hrc_bench.task.metrics import MetricTracker
+from hrc_bench.task.team import TeamMetrics
 from hrc_bench.task.reward import RewardTracker
 
 INFO_KEYS = ("t", "success", "failure", "anchors", "anchor_provider", "cognition", "replanned", "hand_force",
@@ -59,6 +60,7 @@ class TransportTask:
                                     goal_yaw=spec.goal.yaw if spec.goal_yaw_tol is not None else None)
         self.reward.reset(path, obj.pos[:2], yaw=obj.yaw)
         self.tracker = MetricTracker(spec.object.carried, cfg.tilt_sample_hz)
+        self.team = TeamMetrics(1.0 / cfg.policy_hz)
         self.t, self.steps = 0.0, 0
         self.done, self.success, self.failure, self.dropped = False, False, None, False
 
@@ -71,6 +73,11 @@ class TransportTask:
         self.dropped |= readings.broke
         self.t += dt
         self.steps += 1
+
+    def sample_team(self, g1, human, obj, hand_force) -> None:
+        """One policy step's sample of the team metrics (task/team.py): both agents' states (their planar
+        base velocities [m/s]), the object's state, and the mean force on the human's hands (2, 3) [N]."""
+        self.team.add(g1.base_vel_xy, human.base_vel_xy, obj.vel[:2], hand_force)
 
     def judge(self, obj, g1, wall_force: dict, path: np.ndarray) -> tuple[float, dict, bool, bool]:
         """Reward, its terms, terminated, truncated of the step just recorded. obj: the object's state; g1:
@@ -129,6 +136,7 @@ class TransportTask:
             episode = self.tracker.metrics(success=self.success, failure=self.failure, duration_s=self.t,
                                            drop=self.dropped, pos_error_m=pos_err, yaw_error_rad=yaw_err,
                                            steps=self.steps).to_dict()
+            episode.update(self.team.result())     # fluency and human safety, sampled at the policy rate
         return {"t": self.t, "success": self.success, "failure": self.failure, "anchors": cognition.anchors.tolist(),
                 "anchor_provider": cognition.provider_ids, "cognition": cognition.info(), "replanned": replanned,
                 "hand_force": (np.zeros((2, 3)) if hand_force is None else hand_force).tolist(),

@@ -342,3 +342,20 @@ def test_two_evaluation_splits_side_by_side_with_their_gap(tmp_path, monkeypatch
     assert [(r[0], r[1], r[3]) for r in paired] == [("test-id", "happo-v0", "20"), ("test-ood", "happo-v0", "10")]
     assert "split test-id: one seed on the shared manifest (N = 20" in md and "split test-ood" in md
     assert "different episodes" not in md                      # another split's manifest is not a mismatch
+
+
+def test_team_table_pools_the_episodes_and_marks_old_records(tmp_path):
+    new = make_record("happo-v0", {"S11": 50}, n=4)
+    for k, e in enumerate(new["episodes"]):
+        e.update(concurrent_motion=0.5 + 0.1 * k, idle_g1=0.1, idle_human=0.2, lead_lag_s=[0.5, 0.0, 1.0, 0.5][k],
+                 object_jerk_rms=2.0, hand_force_p95_n=30.0, hand_force_peak_n=[40.0, 90.0, 50.0, 60.0][k],
+                 time_over_limit_s=0.0)
+    write(tmp_path, "new.json", new)
+    write(tmp_path, "old.json", make_record("robot-script-v0", {"S11": 50}, n=4))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    section = md.split("## Team: fluency and human safety")[1].split("\n## ")[0]
+    rows = {line.split(" | ")[0].strip("| "): [c.strip() for c in line.strip("|").split("|")]
+            for line in section.splitlines() if line.startswith("| ")}
+    assert rows["Concurrent motion (share of time both move)"][1:] == ["--", "0.65 (n=4)"]   # script, happo
+    assert rows["Human hand force, peak (N)"][2] == "90.0 (n=4)"
+    assert rows["Leader–follower delay (s; &gt; 0: the human leads)"][2] == "0.50 (n=4)"

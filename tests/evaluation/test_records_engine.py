@@ -50,3 +50,12 @@ def test_digest_from_a_commit_equals_the_installed_one_and_backfill_uses_it(tmp_
     out = json.loads((repo / "r.json").read_text())["package"]
     assert out["engine_digest"] == records.installed_engine_digest() and out["engine_digest_from"] == "git_commit"
     assert "engine_digest" not in json.loads((repo / "d.json").read_text())["package"]
+
+
+def test_metric_names_are_defined_once_and_the_schema_knows_each():
+    from hrc_bench.evaluation.episode import METRIC_KEYS
+    from hrc_bench.task.metrics import episode_metric_names
+    names = episode_metric_names()
+    assert METRIC_KEYS == names and set(names) <= set(records.EPISODE_KEYS)
+    props = records.schema()["properties"]["episodes"]["items"]["properties"]
+    assert set(records.EPISODE_KEYS) - {"video"} <= set(props), set(records.EPISODE_KEYS) - set(props)

@@ -88,3 +88,6 @@ def test_v2_reaches_the_env_and_its_info():
         assert rew == pytest.approx(sum(info["reward_terms"].values()))
     last = steps[-1][1]
     assert last["success"] and last["reward_terms"]["success"] == 50.0   # the script with a leader finishes S11
+    team = last["episode"]                  # the team metrics close the episode too (task/team.py)
+    assert team["concurrent_motion"] > 0.5 and team["idle_g1"] + team["idle_human"] < 0.5   # they move together
+    assert 0 < team["hand_force_p95_n"] <= team["hand_force_peak_n"] and team["time_over_limit_s"] == 0.0
