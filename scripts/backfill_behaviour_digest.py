@@ -50,13 +50,7 @@ def backfill(path: Path) -> str:
     return f"behaviour {pkg['behaviour_digest'][:12]} (engine {pkg['engine_digest'][:12]})"
 
 
-def main(argv: list[str]) -> int:
-    if not argv:
-        raise SystemExit(__doc__)
-    for p in argv:
-        print(f"{p}: {backfill(Path(p))}")
-    return 0
-
-
 if __name__ == "__main__":
-    raise SystemExit(main(sys.argv[1:]))
+    sys.path.insert(0, str(Path(__file__).parent))
+    from backfill_engine_digest import main
+    raise SystemExit(main(sys.argv[1:], backfill, __doc__))

@@ -31,11 +31,12 @@ def backfill(path: Path) -> str:
     return f"engine {pkg['engine_digest'][:12]} from {pkg['git_commit'][:8]}"
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str], fn=None, doc: str | None = None) -> int:
+    """Run ``fn`` (default :func:`backfill`) on each record path of ``argv``, printing what it did."""
     if not argv:
-        raise SystemExit(__doc__)
+        raise SystemExit(doc or __doc__)
     for p in argv:
-        print(f"{p}: {backfill(Path(p))}")
+        print(f"{p}: {(fn or backfill)(Path(p))}")
     return 0
 
 

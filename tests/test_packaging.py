@@ -49,17 +49,8 @@ def test_cli_list_names_each_group():
     assert "HRC-S33-v0" in out.stdout and "follower" in out.stdout
 
 
-def test_broken_plugin_is_reported_and_others_keep_working(monkeypatch):
-    import importlib.metadata as md
-    real = md.entry_points
-
-    def fake(group=None, **kw):
-        eps = list(real(group=group, **kw))
-        if group == "hrc_bench.humans":
-            eps.append(md.EntryPoint("broken", "no_such_module_xyz:Thing", group))
-        return md.EntryPoints(eps)
-
-    monkeypatch.setattr(md, "entry_points", fake)
+def test_broken_plugin_is_reported_and_others_keep_working(extra_entry_point):
+    extra_entry_point("hrc_bench.humans", "broken", "no_such_module_xyz:Thing")
     report = plugins.check_all()
     assert "no_such_module_xyz" in report["humans"]["broken"]
     assert report["humans"]["follower"] is None

@@ -1,6 +1,4 @@
 """Protocol v2 partner splits: ranges declared by the models, read from the registry, drawn per episode."""
-import importlib.metadata as md
-
 import numpy as np
 import pytest
 
@@ -56,15 +54,7 @@ def test_test_ood_draws_from_the_ood_ranges_and_test_id_from_the_id_ranges():
                 assert lo <= x <= hi, (name, split, p, x)
 
 
-def test_a_third_party_model_with_ranges_joins_the_splits(monkeypatch):
-    real = md.entry_points
-
-    def fake(group=None, **kw):
-        eps = list(real(group=group, **kw))
-        if group == "hrc_bench.humans":
-            eps.append(md.EntryPoint("shy", "tests_plugin_partner:Shy", group))
-        return md.EntryPoints(eps)
-
+def test_a_third_party_model_with_ranges_joins_the_splits(monkeypatch, extra_entry_point):
     class Shy(models.Leader):
         name, id = "shy", "shy-v0"
         DIFFICULTY = "speed_scale"
@@ -75,7 +65,7 @@ def test_a_third_party_model_with_ranges_joins_the_splits(monkeypatch):
     mod = types.ModuleType("tests_plugin_partner")
     mod.Shy = Shy
     monkeypatch.setitem(sys.modules, "tests_plugin_partner", mod)
-    monkeypatch.setattr(md, "entry_points", fake)
+    extra_entry_point("hrc_bench.humans", "shy", "tests_plugin_partner:Shy")
     assert "shy" in splits.v2_models()
     ids = [p["id"] for p in splits.v2_partners("test-id")]
     assert {"shy-test-id-0", "shy-test-id-2"} <= set(ids)
