@@ -109,6 +109,13 @@ def _is_learned(group: list[dict]) -> bool:
     return bool(group[0]["agent"].get("learned", not group[0]["agent"]["id"].startswith(SCRIPT_PREFIX)))
 
 
+def _is_reference(group: list[dict]) -> bool:
+    """A reference row (e.g. privileged-v0, which may know its partner): shown and paired against the
+    baseline, but not a contestant (never in the Arch. gain Δ, always labelled)."""
+    a = group[0]["agent"]
+    return bool(a.get("reference") or a.get("privileged"))
+
+
 @dataclass
 class Pooled:
     """Aggregates of one (agent, anchors) group, pooled over its records (training seeds)."""
@@ -195,12 +202,13 @@ def _tables(recs: list[dict]) -> dict:
     main = _groups([r for r in recs if r["anchors"] == "oracle"])
     ids = _order(a for a, _ in main)
     pooled = {a: pool(main[(a, "oracle")]) for a in ids}
-    learned_ids = [a for a in ids if _is_learned(main[(a, "oracle")])]
+    learned_ids = [a for a in ids if _is_learned(main[(a, "oracle")]) and not _is_reference(main[(a, "oracle")])]
     rows = _scenario_rows([r for r in recs if r["anchors"] == "oracle"])
-    heads = [esc(a) + (f" ({pooled[a].n_seeds} seeds)" if pooled[a].n_seeds > 1 else "") for a in ids]
+    heads = [esc(a) + (f" ({pooled[a].n_seeds} seeds)" if pooled[a].n_seeds > 1 else "")
+             + (" (reference)" if _is_reference(main[(a, "oracle")]) else "") for a in ids]
 
     def delta(key):
-        script = [a for a in ids if a not in learned_ids]
+        script = [a for a in ids if a.startswith(SCRIPT_PREFIX)]
         if not script or not learned_ids:
             return "--"
         s = key(pooled[script[0]])
@@ -358,7 +366,7 @@ def paired_comparison(recs: list[dict]) -> dict:
         base_sids = sorted(base["aggregates"]["scenarios"])
         for agent in _order(a for a, _ in groups):
             group = sorted(groups[(agent, "oracle")], key=_seed_order)
-            if not _is_learned(group):
+            if not (_is_learned(group) or _is_reference(group)):
                 continue
             ok, seed_rows = [], []
             for r in group:

@@ -359,3 +359,18 @@ def test_team_table_pools_the_episodes_and_marks_old_records(tmp_path):
     assert rows["Concurrent motion (share of time both move)"][1:] == ["--", "0.65 (n=4)"]   # script, happo
     assert rows["Human hand force, peak (N)"][2] == "90.0 (n=4)"
     assert rows["Leader–follower delay (s; &gt; 0: the human leads)"][2] == "0.50 (n=4)"
+
+
+def test_a_reference_row_is_labelled_paired_and_kept_out_of_the_arch_gain(tmp_path):
+    script = make_record("robot-script-v0", {"S11": 60}, n=20)
+    ref = make_record("privileged-v0", {"S11": 90}, n=20)
+    ref["agent"].update(learned=False, privileged=True, reference=True)
+    write(tmp_path, "s.json", script)
+    write(tmp_path, "r.json", ref)
+    md = leaderboard.render(tmp_path).readme.read_text()
+    table = md.split("## Success rate (SR %")[1].split("\n## ")[0]
+    assert "privileged-v0 (reference)" in table
+    overall = next(line for line in table.splitlines() if line.startswith("| **Overall**"))
+    assert overall.rstrip(" |").endswith("--")                  # no learned contestant: no Arch. gain
+    paired = md.split("## Paired comparison against robot-script")[1].split("\n## ")[0]
+    assert "privileged-v0" in paired                            # the headroom, tested like any row
