@@ -3,8 +3,11 @@ from __future__ import annotations
 
 import importlib.metadata as md
 
-ENV_DISTRIBUTIONS = ("hrc-bench", "pybullet", "pin", "osqp", "gymnasium", "pettingzoo", "numpy", "example-robot-data")
-"""The distributions an env's ``describe()`` reports the versions of."""
+SIMULATION_STACK = ("pybullet", "numpy", "pin", "osqp", "example-robot-data")
+"""The distributions whose releases change a rollout's numbers, not only its API (physics, linear algebra,
+the controller's kinematics and QP, the robot model); the leaderboard warns when its rows disagree on any."""
+ENV_DISTRIBUTIONS = ("hrc-bench",) + SIMULATION_STACK + ("gymnasium", "pettingzoo")
+"""The distributions an env's ``describe()`` — and so a record's ``versions`` block — reports."""
 
 
 def installed(dists) -> dict[str, str | None]:

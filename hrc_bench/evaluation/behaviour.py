@@ -135,8 +135,7 @@ def cache_key(scenarios=None, steps: int = STEPS, config=None) -> str:
     simulation stack's versions, Python, machine type and the rollout settings."""
     import importlib
 
-    from hrc_bench.evaluation.records import SIMULATION_STACK
-    from hrc_bench.versions import installed
+    from hrc_bench.versions import SIMULATION_STACK, installed
 
     parts = {"protocol": PROTOCOL_VERSION, "steps": steps, "seed": SEED, "decimals": DECIMALS,
              "scenarios": sorted(scenarios) if scenarios is not None else None,

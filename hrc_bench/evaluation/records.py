@@ -14,7 +14,8 @@ import subprocess
 from pathlib import Path
 
 from hrc_bench.errors import ResultFileError
-from hrc_bench.evaluation.behaviour import PROTOCOL_VERSION
+from hrc_bench.evaluation.behaviour import PROTOCOL_VERSION, installed_behaviour_digest  # noqa: F401 (re-exported)
+from hrc_bench.versions import SIMULATION_STACK  # noqa: F401 (re-exported: what records' versions must agree on)
 
 SCHEMA_PATH = Path(__file__).with_name("schema.json")
 RECORD_FORMAT = "hrc-bench-result/1"
@@ -44,19 +45,6 @@ def git_commit() -> tuple[str, bool | None]:
 #: records are comparable is judged by ``behaviour_digest`` (what the code does), see behaviour.py.
 ENGINE_PARTS = ("hrc_bench/cognition", "hrc_bench/control", "hrc_bench/env", "hrc_bench/humans",
                 "hrc_bench/task", "hrc_bench/world", "hrc_bench/geometry.py", "hrc_bench/scenario.py")
-
-
-#: the distributions whose releases change a rollout's numbers, not only its API (physics, linear algebra,
-#: the controller's kinematics and QP, the robot model). Every env's ``describe()["versions"]`` — and so a
-#: record's ``versions`` block — names them; the leaderboard warns when its rows disagree on any of them.
-SIMULATION_STACK = ("pybullet", "numpy", "pin", "osqp", "example-robot-data")
-
-
-def installed_behaviour_digest() -> str:
-    """The behaviour digest of the installed engine (``hrc_bench.evaluation.behaviour``): what the board
-    compares. ``engine_digest`` (the engine's source files) stays in the record as provenance."""
-    from hrc_bench.evaluation.behaviour import installed_behaviour_digest as digest
-    return digest()
 
 
 def is_engine_file(path: str) -> bool:
