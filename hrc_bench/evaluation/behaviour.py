@@ -15,7 +15,7 @@ or cognition code that alters a rollout changes the digest (tests/evaluation/tes
 both directions). The file hash of the engine code (``records.installed_engine_digest``) is still recorded
 as provenance, but the board compares behaviour digests.
 
-Cost: ~11 s on one core for the nine scenarios. The result is cached on disk under ``$HRC_BENCH_CACHE``
+Cost: 11 s measured here for the nine scenarios (one process, other work running). The result is cached on disk under ``$HRC_BENCH_CACHE``
 (default ``~/.cache/hrc-bench``), keyed by everything that decides it: the source files of the engine (all
 of hrc_bench but its evaluation, reporting and CLI code, ``NOT_RUN``) and of the scenario package, the
 simulation stack's versions, Python, the machine type and the rollout settings — the same key means the
