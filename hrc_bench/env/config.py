@@ -30,7 +30,9 @@ class EnvConfig:
     """policy_hz: agents act at this rate [Hz] (SPEC.md: 2 Hz). g1_grasp_force / g1_break_force [N] and
     g1_break_time [s]: the G1's grasp constraint bound and break rule. collision_force_n: mean wall-contact
     normal force over a policy step [N] above which the episode fails with "collision". drop_height: the
-    object counts as dropped when its CoM falls this far below its carry height [m]. tilt_sample_hz: rate at
+    object counts as dropped when its CoM falls this far below its carry height [m]. release_s: the episode
+    fails with "release" when the human has held the object with neither hand this long [s] (a person may
+    let go and grip again within it). tilt_sample_hz: rate at
     which tilt is sampled for α̇ [Hz]. render_size: (width, height) of ``rgb_array`` frames [px].
     settle_s: physics time run after reset with zero commands so contacts settle [s]. replan: the
     cognition layer's rule; by default it replans on events only (the object strays from the path), since an
@@ -51,6 +53,7 @@ class EnvConfig:
     g1_break_time: float = 0.25
     collision_force_n: float = 40.0
     drop_height: float = 0.30
+    release_s: float = 1.0
     tilt_sample_hz: float = 10.0
     render_size: tuple = (480, 360)
     settle_s: float = 0.25

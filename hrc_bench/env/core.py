@@ -119,7 +119,8 @@ class HRCCore:
         with timed(self.timers, "sensing"):
             snap = self._snap = self.sensing.read(task.spec, obj)
         task.sample_team(snap.states["g1"], snap.states["human"], obj, r.hand_force["human"])
-        rew, terms, terminated, truncated = task.judge(obj, snap.states["g1"], r.wall_force, self.cognition.path)
+        rew, terms, terminated, truncated = task.judge(obj, snap.states["g1"], r.wall_force, self.cognition.path,
+                                                        world.body("human").holds)
         with timed(self.timers, "cognition"):
             replanned = self.cognition.update(task.t, snap.views, obj.pose2d)
         if replanned:

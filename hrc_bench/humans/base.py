@@ -78,6 +78,34 @@ class ParamRange:
         return (x, round(x + self.width, 4)) if self.width is not None else x
 
 
+class ForceTolerance:
+    """How hard a person lets itself be pushed or pulled through the object before it lets go.
+
+    The felt force is the horizontal part of the force at its hands, summed over both hands: |Σ F_xy| [N]
+    (world plane; ``PartnerContext.hand_force``, the mean over the last policy period). Held above
+    ``limit_n`` for ``patience_s`` in a row, the person lets go for good: :meth:`feel` returns False, the
+    model's ``grip``, and the episode fails (a carried object drops; a pushed cart ends in "release",
+    task/transport.py). ``limit_n = None`` never lets go (the v1 partners). Measured with robot-script on S21
+    (docs/PARTNERS.md): 1–15 N while the two walk together, 45–60 N when the person stops and the G1 walks on.
+    """
+
+    def __init__(self, limit_n: float | None, patience_s: float):
+        self.limit_n, self.patience_s = limit_n, float(patience_s)
+        self.reset()
+
+    def reset(self) -> None:
+        self.over_s, self.let_go = 0.0, False
+
+    def feel(self, ctx: PartnerContext) -> bool | None:
+        """Count this policy period; None while it holds on (the grip stays as it is), False once it lets go."""
+        if self.limit_n is None or self.let_go:
+            return False if self.let_go else None
+        f = ctx.hand_force.sum(axis=0)
+        self.over_s = self.over_s + ctx.dt if math.hypot(f[0], f[1]) > self.limit_n else 0.0
+        self.let_go = self.over_s >= self.patience_s - 1e-9
+        return False if self.let_go else None
+
+
 class PartnerModel(Protocol):
     """A scripted (or learned) human partner. Deterministic given the rng passed to ``reset``."""
 

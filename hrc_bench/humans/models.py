@@ -12,6 +12,10 @@ in their own way. Parameters are dataclass fields with units; ``params`` is what
 | noisy-v0      | a leader with Gaussian velocity noise and random wrist tremor                               |
 | drifter-v0    | a leader preferring a line ``offset_m`` to the side and turning ``yaw_lead`` early           |
 | fatigued-v0   | a leader whose speed and hand height decay with time constant ``tau_s``                     |
+
+Every model but drifter also takes ``tolerance_n`` [N] and ``patience_s`` [s]: pushed or pulled harder than
+that for that long, it lets go (humans/base.py ``ForceTolerance``; default None: never, the v1 behaviour).
+Protocol v2 does not draw it yet (docs/PARTNERS.md, "Letting go": not yet shown avoidable by a reference).
 """
 from __future__ import annotations
 
@@ -21,6 +25,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from hrc_bench.control import command as C
+from hrc_bench.humans.base import ForceTolerance
 from hrc_bench.humans.base import ParamRange as R
 from hrc_bench.humans.base import PartnerContext
 from hrc_bench.scenario import ScenarioSpec
@@ -50,6 +55,7 @@ class _Model:
     name = "model"
     id = "model-v0"
     yield_gain = 1.0   #: share of the body's yield to the hand forces this step (humans/base.py)
+    grip = None        #: None holds on as is; False lets go (humans/base.py)
 
     def __init__(self, **params):
         self.p = self.Params(**params)
@@ -58,7 +64,12 @@ class _Model:
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         self.scenario, self.rng = scenario, rng
-        self.yield_gain = 1.0
+        self.yield_gain, self.grip = 1.0, None
+        self.tolerance = ForceTolerance(getattr(self.p, "tolerance_n", None), getattr(self.p, "patience_s", 1.0))
+
+    def feel(self, ctx: PartnerContext) -> None:
+        """Models with a ``tolerance_n`` let go when pushed or pulled harder for longer (humans/base.py)."""
+        self.grip = self.tolerance.feel(ctx)
 
 
 class Leader(_Model):
@@ -71,11 +82,14 @@ class Leader(_Model):
     class Params:
         speed_scale: float = 1.0  #: × nominal speed
         ramp_s: float = 2.0       #: minimum-jerk ramp-up time [s]
+        tolerance_n: float | None = None  #: lets go above this horizontal force at its hands [N] (None: never)
+        patience_s: float = 1.0   #: ... held for this long [s]
 
     def wanted(self, ctx: PartnerContext) -> np.ndarray:
         return lead(ctx, self.p.speed_scale, self.p.ramp_s)
 
     def act(self, obs, ctx):
+        self.feel(ctx)
         return _to_action(self.wanted(ctx), ctx)
 
 
@@ -91,6 +105,8 @@ class Follower(_Model):
         damping: float = 45.0     #: virtual damping [N·s/m]
         yaw_damping: float = 12.0  #: rotational damping [N·m·s/rad]
         deadband: float = 3.0     #: force deadband [N]
+        tolerance_n: float | None = None  #: lets go above this horizontal force at its hands [N] (None: never)
+        patience_s: float = 1.0   #: ... held for this long [s]
 
     def reset(self, scenario, rng):
         super().reset(scenario, rng)
@@ -111,6 +127,7 @@ class Follower(_Model):
         return self.v
 
     def act(self, obs, ctx):
+        self.feel(ctx)
         u = ctx.u_base.copy()
         u[:3] = self.admittance(ctx)
         return _to_action(u, ctx)
@@ -126,6 +143,8 @@ class RoleSwitch(_Model):
     class Params:
         mean_switch_s: float = 8.0  #: mean time between switches [s]
         start_as: str = "leader"
+        tolerance_n: float | None = None  #: lets go above this horizontal force at its hands [N] (None: never)
+        patience_s: float = 1.0   #: ... held for this long [s]
 
     def reset(self, scenario, rng):
         super().reset(scenario, rng)
@@ -137,6 +156,7 @@ class RoleSwitch(_Model):
         self.switches: list[tuple[float, str]] = []
 
     def act(self, obs, ctx):
+        self.feel(ctx)
         while ctx.t >= self.next_switch:
             self.role = "follower" if self.role == "leader" else "leader"
             self.switches.append((self.next_switch, self.role))
@@ -157,6 +177,8 @@ class Hesitant(_Model):
         go_s: tuple = (2.0, 5.0)    #: walking phase duration range [s]
         stop_s: tuple = (1.0, 2.5)  #: pause duration range [s]
         plant: float = 0.0          #: while paused, how firmly it holds its ground: 0 yields to the pull, 1 not at all
+        tolerance_n: float | None = None  #: lets go above this horizontal force at its hands [N] (None: never)
+        patience_s: float = 1.0   #: ... held for this long [s]
 
     def reset(self, scenario, rng):
         super().reset(scenario, rng)
@@ -165,6 +187,7 @@ class Hesitant(_Model):
         self.moving, self.until = True, float(rng.uniform(*self.p.go_s))
 
     def act(self, obs, ctx):
+        self.feel(ctx)
         while ctx.t >= self.until:
             self.moving = not self.moving
             self.until += float(self.rng.uniform(*(self.p.go_s if self.moving else self.p.stop_s)))
@@ -185,8 +208,11 @@ class Noisy(_Model):
     class Params:
         vel_std: float = 0.08     #: velocity noise std [m/s] (and rad/s for yaw)
         tremor_m: float = 0.015   #: wrist tremor std [m]
+        tolerance_n: float | None = None  #: lets go above this horizontal force at its hands [N] (None: never)
+        patience_s: float = 1.0   #: ... held for this long [s]
 
     def act(self, obs, ctx):
+        self.feel(ctx)
         u = lead(ctx)
         u[:3] += self.rng.normal(0.0, self.p.vel_std, 3)
         u[5:11] += self.rng.normal(0.0, self.p.tremor_m, 6)
@@ -226,8 +252,11 @@ class Fatigued(_Model):
         min_speed: float = 0.5     #: speed fraction it decays to
         hand_drop_m: float = 0.08  #: how far its hands sink when fully tired [m]
         drag: float = 0.0          #: how much less it yields to the pull when fully tired (0: as fresh; 1: not at all)
+        tolerance_n: float | None = None  #: lets go above this horizontal force at its hands [N] (None: never)
+        patience_s: float = 1.0   #: ... held for this long [s]
 
     def act(self, obs, ctx):
+        self.feel(ctx)
         u = lead(ctx)
         tired = 1.0 - math.exp(-ctx.t / self.p.tau_s)
         self.yield_gain = 1.0 - self.p.drag * tired

@@ -7,10 +7,12 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-FAILURES = ("drop", "tilt", "collision", "balance", "timeout", "physics")
+FAILURES = ("drop", "tilt", "collision", "balance", "release", "timeout", "physics")
 """Failure causes: the object was dropped (a grasp broke or it fell below the drop height); its tilt
 exceeded the scenario's limit; the object or an agent hit a wall; the G1 lost balance (ZMP outside the
-support polygon for too long); time ran out; a physics blow-up (non-finite state)."""
+support polygon for too long); the partner let go of the object with both hands for ``release_s`` or
+longer (a pushed cart does not fall, so this is how a partner who gives up ends an OSP episode; a carried
+object usually drops first); time ran out; a physics blow-up (non-finite state)."""
 
 
 @dataclass

@@ -21,7 +21,7 @@ Versions (``RewardConfig.version``, recorded with the env config in every result
     success = +S on the step the task succeeds;
     failure = −P[cause] on the step it fails (drop: 0, as γ already charged it).
   κ = 10 per rad (turning 20° toward the goal earns ≈ 3.5, as 0.35 m of progress does), S = 50 (about the
-  progress of a whole 5 m transport), P = 25 for tilt, collision, balance and timeout. Every step's
+  progress of a whole 5 m transport), P = 25 for tilt, collision, balance, release and timeout. Every step's
   ``terms`` has all six keys.
 """
 from __future__ import annotations
@@ -35,7 +35,7 @@ from hrc_bench.task.nominal import closest_on_path
 
 
 VERSIONS = ("v1", "v2")
-FAILURE_PENALTY = {"drop": 0.0, "tilt": 25.0, "collision": 25.0, "balance": 25.0, "timeout": 25.0, "physics": 0.0}
+FAILURE_PENALTY = {"drop": 0.0, "tilt": 25.0, "collision": 25.0, "balance": 25.0, "release": 25.0, "timeout": 25.0, "physics": 0.0}
 
 
 @dataclass

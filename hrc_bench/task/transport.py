@@ -8,7 +8,8 @@ The task reads what the world reported (world/world.py ``StepReadings``) and wha
 2. :meth:`TransportTask.judge` gives the reward and its terms (task/reward.py), the path deviation, and
    the outcome: the first failure that holds among drop (a grasp broke, or the object's CoM fell
    ``drop_height`` below its carry height), tilt (above the scenario's limit), collision (mean wall force
-   of the object or an agent above ``collision_force_n``) and balance (the G1's monitor says lost); else
+   of the object or an agent above ``collision_force_n``), balance (the G1's monitor says lost) and
+   release (the partner has held the object with neither hand for ``release_s``); else
    success when the goal is reached within its tolerances; else timeout (truncated) at the time limit.
    A physics blow-up is :meth:`fail_physics`.
 3. :meth:`TransportTask.info` builds the step's ``info`` — the only place it is built, with the keys
@@ -46,11 +47,12 @@ INFO_KEYS = ("t", "success", "failure", "anchors", "anchor_provider", "cognition
 
 class TransportTask:
     """The task over episodes of one env. ``cfg``: the :class:`~hrc_bench.env.config.EnvConfig` (reward,
-    drop_height, collision_force_n, tilt_sample_hz). State of the current episode: ``t`` (simulated time
-    since the reset [s]), ``steps`` (policy steps), ``done``, ``success``, ``failure``, ``dropped``."""
+    drop_height, collision_force_n, release_s, tilt_sample_hz). State of the current episode: ``t``
+    (simulated time since the reset [s]), ``steps`` (policy steps), ``done``, ``success``, ``failure``,
+    ``dropped``, ``released_s`` (how long the partner has held the object with neither hand [s])."""
 
     def __init__(self, cfg):
-        self.cfg, self.spec, self.t, self.steps = cfg, None, 0.0, 0
+        self.cfg, self.spec, self.t, self.steps, self.released_s = cfg, None, 0.0, 0, 0.0
         self.done, self.success, self.failure, self.dropped = False, False, None, False
 
     def reset(self, spec, path: np.ndarray, obj) -> None:
@@ -61,7 +63,7 @@ class TransportTask:
         self.reward.reset(path, obj.pos[:2], yaw=obj.yaw)
         self.tracker = MetricTracker(spec.object.carried, cfg.tilt_sample_hz)
         self.team = TeamMetrics(1.0 / cfg.policy_hz)
-        self.t, self.steps = 0.0, 0
+        self.t, self.steps, self.released_s = 0.0, 0, 0.0
         self.done, self.success, self.failure, self.dropped = False, False, None, False
 
     def record(self, readings, dt: float) -> None:
@@ -79,10 +81,13 @@ class TransportTask:
         base velocities [m/s]), the object's state, and the mean force on the human's hands (2, 3) [N]."""
         self.team.add(g1.base_vel_xy, human.base_vel_xy, obj.vel[:2], hand_force)
 
-    def judge(self, obj, g1, wall_force: dict, path: np.ndarray) -> tuple[float, dict, bool, bool]:
+    def judge(self, obj, g1, wall_force: dict, path: np.ndarray,
+              partner_holds: bool = True) -> tuple[float, dict, bool, bool]:
         """Reward, its terms, terminated, truncated of the step just recorded. obj: the object's state; g1:
-        the G1's state; wall_force: ``{body: mean wall force [N]}``; path (N, 2): the anchor path [m]."""
+        the G1's state; wall_force: ``{body: mean wall force [N]}``; path (N, 2): the anchor path [m];
+        partner_holds: the human holds the object with at least one hand at the end of the step."""
         spec, cfg = self.spec, self.cfg
+        self.released_s = 0.0 if partner_holds else self.released_s + 1.0 / cfg.policy_hz
         if not self.dropped and spec.object.carried and obj.pos[2] < spec.object.carry_height - cfg.drop_height:
             self.dropped = True
         rew, terms = self.reward.step(obj.pos[:2], obj.corners[:, 2], self.dropped, yaw=obj.yaw)
@@ -96,6 +101,8 @@ class TransportTask:
             failure = "collision"
         elif getattr(g1, "balance_lost", False):
             failure = "balance"
+        elif self.released_s >= cfg.release_s - 1e-9:
+            failure = "release"
         pos_err, yaw_err = self.goal_errors(obj)
         reached = pos_err <= spec.goal_pos_tol and (yaw_err is None or yaw_err <= spec.goal_yaw_tol)
         terminated = truncated = False

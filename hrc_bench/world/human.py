@@ -185,6 +185,11 @@ class HumanBody:
             elif not g.held and np.linalg.norm(g.grasp_point()[0] - h) <= self.cfg.regrip_reach:
                 g.regrip()
 
+    @property
+    def holds(self) -> bool:
+        """The human holds the object with at least one hand (no object, no grasps: True)."""
+        return not self.grasps or any(g.held for g in self.grasps)
+
     def pose_figure(self, dt: float, pose: tuple | None = None) -> None:
         """Pose the figure (world/human_figure.py) on the body as it is now; dt [s] since its last pose. Its
         hands go to the grasp points on the object while they hold, else to the commanded hand points."""
