@@ -199,6 +199,12 @@ def _digest_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-cache", action="store_true", help="rerun the canonical rollouts even if cached")
     p.add_argument("--trace", default=None, metavar="FILE",
                    help="also write the canonical rollouts (what is hashed) as JSON, to diff two machines")
+    p.add_argument("--write-reference", action="store_true",
+                   help="make this machine's canonical rollouts the committed reference (after a change of "
+                        "behaviour, with the re-evaluated records); keeps its list of equivalent digests")
+    p.add_argument("--add-equivalent", nargs=2, metavar=("DIGEST", "EVIDENCE"), default=None,
+                   help="list DIGEST (this engine's exact digest on another machine) as the reference's "
+                        "equivalent, with EVIDENCE (how it was shown to behave the same)")
 
 
 def _digest(a: argparse.Namespace) -> int:
@@ -207,14 +213,25 @@ def _digest(a: argparse.Namespace) -> int:
     from hrc_bench.evaluation import behaviour, records
     from hrc_bench.evaluation.log import atomic_write_text
 
+    if a.add_equivalent:
+        behaviour.add_equivalent(*a.add_equivalent)
+        print(f"{a.add_equivalent[0][:12]} is now listed as equivalent to the reference")
+        return 0
+    rollouts = behaviour.canonical_rollouts() if (a.trace or a.write_reference or a.no_cache) else None
     if a.trace:
-        rollouts = behaviour.canonical_rollouts()
         atomic_write_text(a.trace, json.dumps(rollouts, indent=1, sort_keys=True))
-        digest = behaviour.digest_of(rollouts)
+    if a.write_reference:
+        old = behaviour.reference()
+        keep = (old or {}).get("equivalent", {}) if old and behaviour.deviation(rollouts, old["rollouts"])[0] else {}
+        digest = behaviour.write_reference(rollouts, keep)
+        print(f"reference written: {behaviour.REFERENCE} (digest {digest[:12]}, {len(keep)} equivalent digest(s) kept)")
+    if rollouts is not None:
+        digest, how = behaviour.identify(rollouts)
     else:
-        digest = behaviour.behaviour_digest(cache=not a.no_cache)
+        digest, how = behaviour.behaviour_digest(), "cached"
     print(f"behaviour digest {digest}  (protocol {behaviour.PROTOCOL_VERSION}, "
           f"{len(behaviour.canonical_cases())} canonical rollouts × {behaviour.STEPS} steps)")
+    print(f"                 {how}")
     print(f"engine files     {records.installed_engine_digest()}")
     return 0
 

@@ -70,3 +70,12 @@ def test_cli_output_into_a_closed_pipe_is_quiet():
     proc.stdout.close()        # the reader is gone before the first write, like `hrc-bench list | true`
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 0 and "Traceback" not in err, err
+
+
+def test_the_schema_and_the_behaviour_reference_are_package_data():
+    """A non-editable install must carry them, or records fail validation and every digest is its own."""
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "setup.cfg")
+    data = [x.strip() for x in cfg["options.package_data"]["hrc_bench.evaluation"].split(",")]
+    assert {"schema.json", "behaviour_reference.json.gz"} <= set(data)
+    assert all((ROOT / "hrc_bench" / "evaluation" / name).exists() for name in data)

@@ -40,6 +40,7 @@ import numpy as np
 from hrc_bench.errors import ResultFileError
 from hrc_bench.scenario import CATEGORIES
 from hrc_bench.evaluation import records as rec_mod
+from hrc_bench.evaluation.behaviour import canonical_digest, same_behaviour
 from hrc_bench.evaluation import stats
 from hrc_bench.evaluation.log import atomic_write_text
 
@@ -575,7 +576,7 @@ def failure_rows(folder: Path, replays: Path, scenarios: list[tuple[str, str, st
         e, o = c["episode"], c["outcome"]
         t = o["metrics"].get("duration_s")
         video = f.with_name(f.name[: -len(rp.SUFFIX)] + ".mp4")
-        stale = ("" if c["behaviour_digest"] == here
+        stale = ("" if same_behaviour(c["behaviour_digest"], here)
                  else f" (behaviour {esc(c['behaviour_digest'][:12])}, not this engine's)")
         rows.append([esc(cat), label, esc(c["agent"].get("id")), esc(e["partner"].get("id")),
                      esc(o["failure"]) + (f" at {t:g} s" if isinstance(t, (int, float)) else ""),
@@ -868,10 +869,12 @@ def engine_groups(recs: list[dict]) -> dict[str, list[str]]:
     """``{behaviour digest: [agent (anchors) …]}`` over the records; ``"not recorded"`` for records made before
     records carried ``package.behaviour_digest``. Rows are comparable only within one digest: another digest
     means the engine behaved differently on the canonical rollouts (hrc_bench/evaluation/behaviour.py) — its
-    simulation, controller, task, partner or cognition code, or the protocol, was different."""
+    simulation, controller, task, partner or cognition code, or the protocol, was different. Digests the
+    committed reference lists as ``equivalent`` (the same behaviour on another machine) count as its own."""
     out: dict[str, list[str]] = {}
     for r in recs:
-        out.setdefault((r.get("package") or {}).get("behaviour_digest") or "not recorded", []).append(_row_label(r))
+        d = canonical_digest((r.get("package") or {}).get("behaviour_digest"))
+        out.setdefault(d or "not recorded", []).append(_row_label(r))
     return {k: sorted(set(v)) for k, v in out.items()}
 
 
@@ -908,6 +911,15 @@ def stack_groups(recs: list[dict]) -> dict[str, dict[str, list[str]]]:
     return out
 
 
+def cpu_warnings(recs: list[dict]) -> list[str]:
+    """One line per CPU model when the records were made on more than one (a record made before records named
+    the CPU counts as "not recorded"); else none."""
+    groups: dict[str, list[str]] = {}
+    for r in recs:
+        groups.setdefault((r.get("package") or {}).get("cpu") or "not recorded", []).append(_row_label(r))
+    return [f"{cpu}: {', '.join(sorted(set(v)))}" for cpu, v in sorted(groups.items())] if len(groups) > 1 else []
+
+
 def stack_warnings(recs: list[dict]) -> list[str]:
     """One line per simulation-stack distribution whose version differs between records (else none)."""
     return [f"{dist} " + "; ".join(f"{v}: {', '.join(ids)}" for v, ids in by_v.items())
@@ -928,7 +940,12 @@ def stale_rows(recs: list[dict], current: str | None) -> list[str]:
     if current is None:
         return []
     return sorted({_row_label(r) + f" [{d[:12]}]" for r in recs
-                   if (d := (r.get("package") or {}).get("behaviour_digest")) and d != current})
+                   if (d := (r.get("package") or {}).get("behaviour_digest")) and not same_behaviour(d, current)})
+
+
+CPU_NOISE = ("the success of 2 episodes (both balance failures became successes), the failure cause of 2 more and "
+             "the step count of 22 (on AMD EPYC, 2026-12-17, against the board's record)")
+"""What re-evaluating robot-script on another CPU changed (measured; docs/EVALUATION.md)."""
 
 
 def board_warnings(recs: list[dict], current: str | None = None) -> list[BoardWarning]:
@@ -948,7 +965,12 @@ def board_warnings(recs: list[dict], current: str | None = None) -> list[BoardWa
            BoardWarning("records made with different versions of the simulation stack",
                    "These rows ran on different releases of a package that changes the numbers, not only the API "
                    "(the record's `versions`; install the versions of `constraints.txt` and re-evaluate the "
-                   "other rows to compare them):", stack_warnings(recs))]
+                   "other rows to compare them):", stack_warnings(recs)),
+           BoardWarning("records made on different CPUs",
+                   "The same engine plays the last digits of an episode differently on another CPU, and so a few "
+                   "outcomes: robot-script's 180 protocol-v1 episodes re-evaluated on another CPU changed "
+                   f"{CPU_NOISE} (docs/EVALUATION.md, \"Across machines\"). Paired tests between rows made on "
+                   "different CPUs include that noise:", cpu_warnings(recs))]
     return [w for w in out if w.lines]
 
 

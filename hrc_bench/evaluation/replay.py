@@ -182,13 +182,16 @@ def config_overrides(env) -> dict:
 
 
 def platform_of() -> dict:
-    """Where a replay is made: machine type, Python and the simulation stack's versions (versions.py).
-    Bit-exact replay holds on the same platform; the behaviour digest only fixes behaviour to 6 decimals."""
+    """Where a replay is made: machine type, CPU model, Python and the simulation stack's versions
+    (versions.py). Bit-exact replay holds on the same platform; on another CPU the same engine plays the same
+    outcome in most episodes but not the same bits (evaluation/behaviour.py, "Across machines")."""
     import platform
 
+    from hrc_bench.evaluation.behaviour import cpu_model
     from hrc_bench.versions import SIMULATION_STACK, installed
 
-    return {"machine": platform.machine(), "python": platform.python_version(), "versions": installed(SIMULATION_STACK)}
+    return {"machine": platform.machine(), "cpu": cpu_model(), "python": platform.python_version(),
+            "versions": installed(SIMULATION_STACK)}
 
 
 def content(spec, env, tape: Tape, episode: dict, *, anchors: str, agent: dict) -> dict:
@@ -299,8 +302,9 @@ def check_engine(c: dict, path="replay") -> None:
     """Raise :class:`ReplayEngineError` when ``c`` was made under another behaviour digest than this engine's."""
     from hrc_bench.evaluation.records import installed_behaviour_digest
 
+    from hrc_bench.evaluation.behaviour import same_behaviour
     here = installed_behaviour_digest()
-    if c["behaviour_digest"] != here:
+    if not same_behaviour(c["behaviour_digest"], here):
         raise ReplayEngineError(f"{path} was made under behaviour digest {c['behaviour_digest']} (hrc-bench "
                                 f"{c.get('hrc_bench')}); this engine's is {here}: it would play another episode. "
                                 "Replay it with the engine that made it (`hrc-bench digest` prints yours)")
@@ -309,7 +313,9 @@ def check_engine(c: dict, path="replay") -> None:
 # ------------------------------------------------------------------------------------------ replaying
 @dataclass
 class ReplayReport:
-    """What a replay found. ``differences`` is empty when the episode reproduced bit for bit."""
+    """What a replay found. ``differences`` is empty when the episode reproduced: bit for bit on the platform
+    that made it; on another platform (``other_platform``) with the same outcome (success, failure cause,
+    steps), the bit-level differences then kept as ``bit_differences``."""
 
     path: Path
     content: dict
@@ -317,6 +323,8 @@ class ReplayReport:
     wall_s: float
     differences: list = field(default_factory=list)
     video: str | None = None
+    other_platform: bool = False
+    bit_differences: list = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -329,7 +337,15 @@ class ReplayReport:
         head = (f"{self.path}: {e['scenario_id']} episode {e['episode']} (index {e['index']}, partner "
                 f"{e['partner'].get('id')}, seed {e['seed']}), {o['steps']} steps, {what}"
                 + (f" at {t:g} s" if isinstance(t, (int, float)) else ""))
-        if self.ok:
+        if self.ok and self.other_platform:
+            lines = [f"replay OK (another platform) — {head}",
+                     f"  the same outcome (success, failure cause, steps); {len(self.bit_differences)} metric or "
+                     f"pose value(s) differ in their last digits (behaviour digest "
+                     f"{self.content['behaviour_digest'][:12]}); re-simulated in {self.wall_s:.1f} s",
+                     f"  made on {self.content.get('platform')}, replayed on {platform_of()}: bit-exact replay "
+                     "holds on the CPU and stack that made it"]
+            lines += [f"  - {d}" for d in self.bit_differences[:5]]
+        elif self.ok:
             lines = [f"replay OK — {head}",
                      f"  outcome, metrics, state trace and final poses match bit for bit (behaviour digest "
                      f"{self.content['behaviour_digest'][:12]}); re-simulated in {self.wall_s:.1f} s"]
@@ -419,8 +435,13 @@ def replay(path: str | Path, video: str | Path | None = None, *, env_factory=Non
     finally:
         env.close()
         shot = recorder.close() if recorder is not None else None
+    other, bits = c.get("platform") != platform_of(), []
+    if other and episode is not None:     # another CPU: the outcome must match, the last bits need not
+        got = outcome_of(episode, len(tape.trace))
+        if all(got[k] == c["outcome"][k] for k in ("success", "failure", "steps")):
+            bits, diffs = [d for d in diffs if not d.startswith("actions.")], [d for d in diffs if d.startswith("actions.")]
     report = ReplayReport(path=path, content=c, steps=len(tape.trace), wall_s=time.perf_counter() - t0,
-                          differences=diffs, video=shot)
+                          differences=diffs, video=shot, other_platform=other, bit_differences=bits)
     if diffs:
         raise ReplayMismatch(report)
     return report

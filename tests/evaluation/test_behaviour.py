@@ -106,3 +106,67 @@ def test_records_carry_the_behaviour_digest_and_protocol():
                                               "config": {}, "checkpoint": None})
     assert rec["package"]["behaviour_digest"] == behaviour.installed_behaviour_digest()
     assert rec["package"]["protocol"] == behaviour.PROTOCOL_VERSION
+
+
+# ----------------------------------------------------------------------------- across machines (reference)
+def _perturbed(rollouts, tight, loose):
+    """A copy with every float of the first TOLERANCE steps moved by ``tight`` and of the later ones by ``loose``."""
+    out = json.loads(json.dumps(rollouts))
+    for case in out["cases"]:
+        for k, step in enumerate(case["trace"]):
+            d = tight if k <= behaviour.TOLERANCE["steps"] else loose
+
+            def move(x):
+                if isinstance(x, dict):
+                    return {key: move(v) for key, v in x.items()}
+                if isinstance(x, list):
+                    return [move(v) for v in x]
+                return x + d if isinstance(x, float) else x
+            case["trace"][k] = move(step)
+    return out
+
+
+def test_the_reference_is_committed_and_this_engine_matches_it():
+    ref = behaviour.reference()
+    assert ref is not None and ref["digest"] == behaviour.digest_of(ref["rollouts"])
+    assert behaviour.installed_behaviour_digest() == ref["digest"]
+
+
+def test_the_tolerance_takes_rounding_noise_and_chaos_but_not_a_changed_flag():
+    ref = behaviour.reference()["rollouts"]
+    ok, worst, _ = behaviour.deviation(_perturbed(ref, 3e-6, 0.5), ref)    # what another CPU does (measured)
+    assert ok and worst < 0.1
+    assert not behaviour.deviation(_perturbed(ref, 5e-3, 0.0), ref)[0]     # a change from the first steps on
+    flipped = json.loads(json.dumps(ref))
+    last = flipped["cases"][0]["trace"][-1]
+    last["terminated"] = not last["terminated"]                            # a different outcome late
+    assert not behaviour.deviation(flipped, ref)[0]
+    assert not behaviour.deviation({**ref, "protocol": "v0"}, ref)[0]
+
+
+def test_a_one_percent_change_of_the_grasp_is_far_beyond_the_tolerance():
+    base = behaviour.canonical_rollouts(ONE)
+    ok, worst, where = behaviour.deviation(behaviour.canonical_rollouts(ONE, config={"g1_grasp_stiffness": 2020.0}), base)
+    assert not ok and worst > 10, where                                   # measured: 84 × the tolerance
+
+
+@pytest.mark.skipif(__import__("platform").machine() != "x86_64", reason="OpenBLAS core types are x86 kernels")
+def test_another_blas_kernel_changes_the_bits_but_keeps_the_digest():
+    """``OPENBLAS_CORETYPE`` makes this CPU run another CPU's BLAS kernels: the exact rollouts differ, the
+    behaviour digest is the reference's."""
+    code = ("import json; from hrc_bench.evaluation import behaviour as b; r = b.canonical_rollouts(); "
+            "print(json.dumps([b.digest_of(r), b.identify(r)[0]]))")
+    env = dict(os.environ, OPENBLAS_CORETYPE="Nehalem")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    exact, identified = json.loads(out.stdout.strip().splitlines()[-1])
+    ref = behaviour.reference()
+    assert identified == ref["digest"]
+    assert exact != ref["digest"] or behaviour.cpu_model() != ref["made_on"]["cpu"]
+
+
+def test_equivalent_digests_count_as_the_reference(monkeypatch):
+    ref = dict(behaviour.reference(), equivalent={"e" * 64: "measured"})
+    monkeypatch.setattr(behaviour, "reference", lambda: ref)
+    assert behaviour.same_behaviour("e" * 64, ref["digest"]) and behaviour.canonical_digest("e" * 64) == ref["digest"]
+    assert not behaviour.same_behaviour("e" * 64, "f" * 64) and not behaviour.same_behaviour(None, None)

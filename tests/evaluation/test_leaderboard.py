@@ -198,6 +198,24 @@ def test_records_made_with_another_simulation_stack_are_flagged(tmp_path, capsys
     assert "simulation stack: numpy 2.4.6: robot-script-v0" in capsys.readouterr().err
 
 
+def test_records_made_on_different_cpus_are_flagged_and_equivalent_digests_are_not(tmp_path, monkeypatch):
+    from hrc_bench.evaluation import behaviour
+    a, b = make_record("robot-script-v0", {"S11": 60}, n=20), make_record("happo-v0", {"S11": 70}, n=20)
+    assert a["package"]["cpu"] == behaviour.cpu_model()
+    write(tmp_path, "a.json", a)
+    write(tmp_path, "b.json", b)
+    assert "different CPUs" not in leaderboard.render(tmp_path).readme.read_text()
+    b["package"]["cpu"] = "Another CPU"
+    b["package"]["behaviour_digest"] = "e" * 64          # its exact digest there, listed as the reference's equivalent
+    write(tmp_path, "b.json", b)
+    ref = dict(behaviour.reference(), equivalent={"e" * 64: "measured"})
+    monkeypatch.setattr(behaviour, "reference", lambda: ref)
+    md = leaderboard.render(tmp_path).readme.read_text()
+    section = md.split("records made on different CPUs")[1].split("\n## ")[0]
+    assert "Another CPU: happo-v0 (oracle)" in section and f"{behaviour.cpu_model()}: robot-script-v0" in section
+    assert "differently behaving engine" not in md and "would not reproduce" not in md
+
+
 def test_every_env_names_the_simulation_stack_it_ran_on():
     import importlib.metadata as md
 

@@ -10,29 +10,51 @@ from _eval_fakes import PARTNERS, FakeEnvFactory
 
 from hrc_bench.cli import main
 from hrc_bench.evaluation import replay as R
+from hrc_bench.evaluation import records
 from hrc_bench.evaluation.runner import EvalConfig, evaluate
 
 #: made by `hrc-bench evaluate --agent robot-script --scenarios S33 --episodes 1 --replays` (15 steps, collision)
 COMMITTED = Path(__file__).parents[1] / "data" / "replays" / "00000_HRC-S33-v0_drifter-test-0.json.gz"
 
 
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory) -> Path:
+    """The committed replay's episode made here, so on this platform: the bit-level checks use it."""
+    out = tmp_path_factory.mktemp("fresh") / "run"
+    evaluate(EvalConfig(agent="robot-script", scenarios="S33", episodes=1, workers=0, out=str(out), replays=True),
+             progress=False)
+    return next((out / "replays").glob("*.json.gz"))
+
+
 def _content(path=COMMITTED) -> dict:
     return json.loads(gzip.decompress(Path(path).read_bytes()))
 
 
-def _resigned(tmp_path, change, name="changed.json.gz") -> Path:
-    """A copy of the committed replay with ``change(content)`` applied and its sha256 recomputed."""
-    c = _content()
+def _resigned(tmp_path, change, name="changed.json.gz", source=COMMITTED) -> Path:
+    """A copy of the committed replay (or ``source``) with ``change(content)`` applied and its sha256 recomputed."""
+    c = _content(source)
     change(c)
     c.pop("sha256")
     return R.write(tmp_path / name, c)
 
 
-def test_the_committed_replay_reproduces_bit_for_bit(capsys):
+def test_the_committed_replay_reproduces_bit_for_bit_where_it_was_made_and_its_outcome_elsewhere(capsys):
     assert main(["replay", str(COMMITTED)]) == 0
     out = capsys.readouterr().out
     assert out.startswith("replay OK") and "15 steps, failure 'collision' at 7.5 s" in out
-    assert "match bit for bit" in out
+    same = _content()["platform"] == R.platform_of()
+    assert ("match bit for bit" in out) == same and ("another platform" in out) == (not same)
+
+
+def test_on_another_platform_the_outcome_must_still_match(tmp_path, monkeypatch):
+    here = R.platform_of()
+    monkeypatch.setattr(R, "platform_of", lambda: {**here, "cpu": "another CPU"})
+    report = R.replay(COMMITTED)                       # the same outcome: OK, bit differences tolerated
+    assert report.ok and report.other_platform
+    path = _resigned(tmp_path, lambda c: c["outcome"].update(failure="timeout"))
+    with pytest.raises(R.ReplayMismatch) as err:
+        R.replay(path)
+    assert "outcome.failure: recorded 'timeout', replayed 'collision'" in err.value.differences
 
 
 def test_a_truncated_replay_is_unusable(tmp_path, capsys):
@@ -67,10 +89,10 @@ def test_an_edited_action_breaks_the_sha256(tmp_path, capsys):
     assert "does not match its sha256" in capsys.readouterr().err
 
 
-def test_a_flipped_action_re_signed_plays_another_episode_and_says_where(tmp_path, capsys):
+def test_a_flipped_action_re_signed_plays_another_episode_and_says_where(tmp_path, fresh):
     def flip(c):
         c["actions"]["human"][3][0] = -c["actions"]["human"][3][0] or 0.5
-    path = _resigned(tmp_path, flip)
+    path = _resigned(tmp_path, flip, source=fresh)
     with pytest.raises(R.ReplayMismatch) as err:
         R.replay(path)
     diffs = err.value.differences
@@ -92,7 +114,7 @@ def test_a_replay_made_under_another_behaviour_digest_names_both(tmp_path, capsy
     assert main(["replay", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"made under behaviour digest {other}" in err
-    assert f"this engine's is {_content()['behaviour_digest']}" in err
+    assert f"this engine's is {records.installed_behaviour_digest()}" in err
 
 
 @pytest.mark.parametrize("change, fragment", [
@@ -107,8 +129,9 @@ def test_malformed_steps_are_unusable_input(tmp_path, change, fragment):
         R.read(_resigned(tmp_path, change))
 
 
-def test_a_changed_outcome_is_a_mismatch_naming_the_field(tmp_path):
-    path = _resigned(tmp_path, lambda c: c["outcome"]["metrics"].update(duration_s=8.0))
+def test_a_changed_outcome_is_a_mismatch_naming_the_field(tmp_path, fresh):
+    """On the platform that made it, one changed metric is the one difference."""
+    path = _resigned(tmp_path, lambda c: c["outcome"]["metrics"].update(duration_s=8.0), source=fresh)
     with pytest.raises(R.ReplayMismatch) as err:
         R.replay(path)
     assert err.value.differences == ["outcome.metrics.duration_s: recorded 8.0 (0x1.0000000000000p+3), "
@@ -132,9 +155,14 @@ def test_evaluate_replays_writes_replays_that_replay_and_change_no_outcome(tmp_p
     files = list((out / "replays").glob("*.json.gz"))
     assert [f.name for f in files] == [COMMITTED.name]
     made, committed = _content(files[0]), _content()
-    for c in (made, committed):                                    # where and by which install it was made
-        c.pop("platform"), c.pop("sha256"), c.pop("hrc_bench")
-    assert made == committed                                       # the same episode, the same actions and end
+    if committed["platform"] == R.platform_of():
+        for c in (made, committed):                                # where and by which install it was made
+            c.pop("platform"), c.pop("sha256"), c.pop("hrc_bench")
+        assert made == committed                                   # the same episode, the same actions and end
+    else:                                                          # another CPU: the same episode and outcome
+        assert made["episode"] == committed["episode"]
+        assert {k: made["outcome"][k] for k in ("success", "failure", "steps")} == \
+               {k: committed["outcome"][k] for k in ("success", "failure", "steps")}
     assert again.record["episodes"][0]["duration_s"] == plain.record["episodes"][0]["duration_s"]
     metrics = [k for k in again.record["episodes"][0] if k not in ("wall_s", "decision_ms_mean", "decision_ms_max")]
     assert {k: again.record["episodes"][0][k] for k in metrics} == {k: plain.record["episodes"][0][k] for k in metrics}
