@@ -2,6 +2,7 @@
 
     python scripts/calibrate_partners.py run  [--levels 6] [--reps 1] [--workers 2]   # resumable
     python scripts/calibrate_partners.py plot                                          # docs/img + summary
+    python scripts/calibrate_partners.py run --models hesitant:tolerance_n=8:50   # any parameter, over any span
 
 For every registered partner model that declares ``RANGES`` and ``DIFFICULTY`` (hrc_bench/humans/base.py),
 ``run`` sweeps the difficulty parameter over ``--levels`` evenly spaced values spanning its id and ood
@@ -28,12 +29,16 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "runs" / "calibration"
 
 
-def sweep(model_cls, levels: int, key: str | None = None) -> list[tuple[float, dict]]:
-    """``[(value, params)]`` for one model: ``key`` (default its DIFFICULTY) swept over id ∪ ood, the rest at
-    their id midpoints."""
+def sweep(model_cls, levels: int, key: str | None = None, span: tuple[float, float] | None = None
+          ) -> list[tuple[float, dict]]:
+    """``[(value, params)]`` for one model: ``key`` (default its DIFFICULTY) swept over id ∪ ood (or over
+    ``span``, for a parameter the model does not draw in protocol v2), the rest at their id midpoints."""
     ranges, key = model_cls.RANGES, key or model_cls.DIFFICULTY
-    r = ranges[key]
-    lo, hi = min(r.id[0], r.ood[0]), max(r.id[1], r.ood[1])
+    if span is None:
+        r = ranges[key]
+        lo, hi = min(r.id[0], r.ood[0]), max(r.id[1], r.ood[1])
+    else:
+        lo, hi = span
     out = []
     for x in np.linspace(lo, hi, levels):
         params = {}
@@ -65,10 +70,12 @@ def run(a: argparse.Namespace) -> int:
     from hrc_bench.evaluation.runner import EvalConfig, evaluate
     chosen = a.models.split(",") if a.models else list(models())
     for name in chosen:
-        name, _, key = name.partition(":")               # "hesitant:plant" sweeps another parameter
+        name, _, key = name.partition(":")               # "hesitant:plant" sweeps another parameter,
+        key, _, span = key.partition("=")                # "hesitant:tolerance_n=8:50" over a given span
         cls = models()[name]
+        span = tuple(float(x) for x in span.split(":")) if span else None
         plist = [{"id": f"{name}-cal-{k}", "model": name, "params": p}
-                 for k, (_, p) in enumerate(sweep(cls, a.levels, key or None))]
+                 for k, (_, p) in enumerate(sweep(cls, a.levels, key or None, span))]
         cfg = EvalConfig(agent="robot-script", scenarios="all", split="test", episodes=len(plist) * a.reps,
                          workers=a.workers, out=str(OUT / name))
         print(f"{name}: {len(plist)} levels × {a.reps} reps × 9 scenarios", flush=True)
