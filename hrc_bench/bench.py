@@ -22,7 +22,6 @@ import json
 import math
 import os
 import platform
-import subprocess
 import sys
 import tempfile
 import time
@@ -88,6 +87,7 @@ TARGETS = (
     Target("controller.qp_build_plus_solve.median_us", "QP build + solve, median", "<=", 150.0, "µs"),
     Target("controller.qp_build_plus_solve.p99_us", "QP build + solve, p99", "<=", 500.0, "µs"),
     Target("evaluation.scaling", "evaluation scaling, 2 workers ÷ 1 (episodes/min)", ">=", 1.7, "×"),
+    Target("env.max_reset_ms", "reset, median per scenario (worst scenario)", "<=", 50.0, "ms"),
     Target("memory.peak_mb", "peak RSS of one env instance", "<=", 400.0, "MB"),
     Target("memory.growth_mb_per_1000_resets", "RSS growth, extrapolated to 1000 resets", "<=", 10.0, "MB"),
     Target("env.min_policy_steps_per_s_amortized", "train profile: policy steps/s, one core, resets amortized "
@@ -96,15 +96,7 @@ TARGETS = (
 
 
 # ------------------------------------------------------------------------------------------------- helpers
-def cpu_model() -> str:
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+from hrc_bench.evaluation.behaviour import cpu_model  # noqa: E402 (one definition: records and bench name the CPU alike)
 
 
 def machine() -> dict:
@@ -466,6 +458,7 @@ def run(cfg: BenchConfig, log=print) -> dict:
                "median_real_time_factor": float(np.median([v["real_time_factor"] for v in per.values()])),
                "min_policy_steps_per_s_amortized": min(v["policy_steps_per_s_amortized"] for v in per.values()),
                "max_ratio_env_to_raw": max(v["ratio_env_to_raw"] for v in per.values()),
+               "max_reset_ms": max(v["reset_ms"] for v in per.values()),
                "median_ratio_env_to_raw": float(np.median([v["ratio_env_to_raw"] for v in per.values()]))}
         res["env" if profile == cfg.profile else "env_eval"] = env
     if cfg.profile != "eval":     # the profile's speed-up over eval, per scenario, measured in this run

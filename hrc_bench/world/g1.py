@@ -42,15 +42,25 @@ class G1State:
 class G1Robot:
     """A Unitree G1 in physics client `client_id`, following 11-value commands (control/command.py)."""
 
-    def __init__(self, client_id: int, cfg: WBCConfig | None = None, controller: G1WholeBodyController | None = None):
-        """controller: reuse an existing controller (its Pinocchio model) when the world is rebuilt."""
+    def __init__(self, client_id: int, cfg: WBCConfig | None = None, controller: G1WholeBodyController | None = None,
+                 body: int | None = None):
+        """controller: reuse an existing controller (its Pinocchio model) when the world is rebuilt. body: reuse
+        this already loaded G1 (put back as loaded: base at (0, 0, 1) m, every joint at 0, at rest) instead of
+        loading the URDF again (~0.3 s; world/world.py ``World.build``)."""
         self.client = client_id
         self.ctrl = controller if controller is not None else G1WholeBodyController(cfg)
         self.cfg = self.ctrl.cfg
         kw = dict(physicsClientId=client_id)
         self._kw = kw
-        with quiet_stdout():  # PyBullet prints a warning per sensor link without <inertial> (fixed below)
-            self.body_id = p.loadURDF(urdf_path(), [0, 0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE, **kw)
+        if body is None:
+            with quiet_stdout():  # PyBullet prints a warning per sensor link without <inertial> (fixed below)
+                self.body_id = p.loadURDF(urdf_path(), [0, 0, 1.0], flags=p.URDF_USE_INERTIA_FROM_FILE, **kw)
+        else:
+            self.body_id = body
+            for j in range(p.getNumJoints(body, **kw)):
+                p.resetJointState(body, j, 0.0, 0.0, **kw)
+            p.resetBasePositionAndOrientation(body, [0, 0, 1.0], [0, 0, 0, 1], **kw)
+            p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], **kw)
         names = joint_names(self.ctrl.model)
         by_name, links = {}, {}
         for j in range(p.getNumJoints(self.body_id, **kw)):

@@ -97,21 +97,54 @@ class World:
         self.sample_every = max(1, int(round(cfg.physics.physics_hz / cfg.tilt_sample_hz)))
 
     def build(self, spec: ScenarioSpec) -> None:
-        """(Re)build the world of ``spec``. PyBullet keeps solver warm-start state that ``restoreState`` does
-        not clear, so an episode would depend on the ones before it; the driver rebuilds the world for every
-        reset after the first (``resetSimulation``, ~0.3 s, mostly the G1's meshes) so a seed alone fixes an
-        episode. The G1's controller (its Pinocchio model) is kept."""
+        """(Re)build the world of ``spec``, so that the next episode plays exactly as in a new client.
+
+        PyBullet keeps solver warm-start state (the contact manifolds' cached impulses) that ``restoreState``
+        does not clear, so an episode would depend on the ones before it. For the same scenario the world is
+        rebuilt in place (:meth:`_rebuild_in_place`, ~0.05 s): the floor, walls, object and G1 stay loaded and
+        go back to their as-built state, their contact manifolds are dropped, and the human is made anew; a
+        new scenario (or the first build) starts from ``resetSimulation`` (~0.35 s, mostly the G1's meshes).
+        Both give bit for bit the episodes of a new env (tests/env/test_determinism.py, every scenario). The
+        G1's controller (its Pinocchio model) is kept."""
         from hrc_bench.world.g1 import G1Robot
+        if self.scene is not None and self.scene.spec == spec:
+            self._rebuild_in_place()
+            return
         old = self.scene.client if self.scene is not None else None
         self.scene = Scene(spec, self.cfg.physics, gui=self._gui, client=old)
         c = self.scene.client
         self.obj = TransportObject(c, spec.object)
         self.g1 = G1Robot(c, self._wbc_cfg, controller=self.g1.ctrl if self.g1 is not None else None)
-        set_group(c, self.g1.body_id, G1_GROUP)
-        self.human = HumanBody(c, self.cfg.human)
+        self._people()
+
+    def _people(self) -> None:
+        """The G1's collision group and everything built after the G1: the human, the grasps' bookkeeping."""
+        set_group(self.client, self.g1.body_id, G1_GROUP)
+        self.human = HumanBody(self.client, self.cfg.human)
         self.g1_grasps: list[SpringGrasp] = []
         self.kinematics = None  # the grasps' shared view of the object, made with them in place()
         self.last_u = {a: C.zeros() for a in AGENTS}
+
+    def _rebuild_in_place(self) -> None:
+        """The world of the same scenario again, without reloading the G1: every constraint and every body made
+        after the G1 (the human and its figure) removed, in reverse order so their ids come back the same; the
+        floor's, walls' and object's collision groups set again, which drops their contact manifolds (the
+        warm-start state); the G1 put back as loaded; then the human and the rest built as in :meth:`build`."""
+        from hrc_bench.world.g1 import G1Robot
+        from hrc_bench.world.scene import GROUND, OBJECT, WALLS
+        c, g1 = self.client, self.g1.body_id
+        for i in reversed(range(p.getNumConstraints(physicsClientId=c))):
+            p.removeConstraint(p.getConstraintUniqueId(i, physicsClientId=c), physicsClientId=c)
+        later = sorted(b for b in (p.getBodyUniqueId(i, physicsClientId=c) for i in range(p.getNumBodies(physicsClientId=c)))
+                       if b > g1)
+        for b in reversed(later):
+            p.removeBody(b, physicsClientId=c)
+        set_group(c, self.scene.floor, GROUND)
+        for w in self.scene.walls:
+            set_group(c, w, WALLS)
+        set_group(c, self.obj.body, OBJECT)
+        self.g1 = G1Robot(c, self._wbc_cfg, controller=self.g1.ctrl, body=g1)
+        self._people()
 
     # ------------------------------------------------------------------ accessors
     @property
