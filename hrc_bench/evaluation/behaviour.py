@@ -238,32 +238,30 @@ def reference() -> dict | None:
 
 def write_reference(rollouts: dict, equivalent: dict | None = None, path: Path | None = None) -> str:
     """Make ``rollouts`` (this machine's canonical rollouts) the reference; returns its digest."""
-    import gzip
-
     from hrc_bench.evaluation.replay import platform_of
     digest = digest_of(rollouts)
-    body = {"digest": digest, "protocol": PROTOCOL_VERSION, "tolerance": TOLERANCE, "made_on": platform_of(),
-            "equivalent": equivalent or {}, "rollouts": rollouts}
+    _write_reference({"digest": digest, "protocol": PROTOCOL_VERSION, "tolerance": TOLERANCE,
+                      "made_on": platform_of(), "equivalent": equivalent or {}, "rollouts": rollouts}, path)
+    return digest
+
+
+def _write_reference(body: dict, path: Path | None) -> None:
+    import gzip
     (path or REFERENCE).write_bytes(gzip.compress(json.dumps(body, sort_keys=True, separators=(",", ":")).encode(),
                                                  mtime=0))
     reference.cache_clear()
-    return digest
 
 
 def add_equivalent(digest: str, evidence: str, path: Path | None = None) -> None:
     """List ``digest`` (the exact digest of this engine on another machine) as the reference's equivalent,
     with ``evidence``: how it was shown to behave the same there (e.g. re-evaluated outcomes)."""
-    import gzip
     ref = reference()
     if ref is None:
         from hrc_bench.errors import HRCError
         raise HRCError("no behaviour reference to add an equivalent digest to: `hrc-bench digest --write-reference`")
     if not (len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)) or not evidence.strip():
         raise ValueError("an equivalent digest is 64 lowercase hex digits and needs its evidence")
-    body = dict(ref, equivalent={**ref.get("equivalent", {}), digest: evidence.strip()})
-    (path or REFERENCE).write_bytes(gzip.compress(json.dumps(body, sort_keys=True, separators=(",", ":")).encode(),
-                                                 mtime=0))
-    reference.cache_clear()
+    _write_reference(dict(ref, equivalent={**ref.get("equivalent", {}), digest: evidence.strip()}), path)
 
 
 def identify(rollouts: dict, default_set: bool = True) -> tuple[str, str]:
