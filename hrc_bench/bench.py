@@ -31,6 +31,7 @@ from typing import Callable
 
 import numpy as np
 
+from hrc_bench.evaluation.behaviour import cpu_model  # one definition: records and bench name the CPU alike
 from hrc_bench.world.quiet import quiet_stdout
 
 ALL_SCENARIOS = tuple(f"HRC-S{c}{k}-v0" for c in (1, 2, 3) for k in (1, 2, 3))
@@ -96,9 +97,6 @@ TARGETS = (
 
 
 # ------------------------------------------------------------------------------------------------- helpers
-from hrc_bench.evaluation.behaviour import cpu_model  # noqa: E402 (one definition: records and bench name the CPU alike)
-
-
 def machine() -> dict:
     mem = _proc_status_kb("/proc/meminfo", "MemTotal")
     return {"cpu": cpu_model(), "cores": os.cpu_count(), "ram_gb": round(mem / 2 ** 20, 1) if mem else None,

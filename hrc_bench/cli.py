@@ -228,7 +228,7 @@ def _digest(a: argparse.Namespace) -> int:
     if rollouts is not None:
         digest, how = behaviour.identify(rollouts)
     else:
-        digest, how = behaviour.behaviour_digest(), "cached"
+        digest, how = behaviour.behaviour_digest(), "read from the cache when there (`--no-cache` also says how it matched the reference)"
     print(f"behaviour digest {digest}  (protocol {behaviour.PROTOCOL_VERSION}, "
           f"{len(behaviour.canonical_cases())} canonical rollouts × {behaviour.STEPS} steps)")
     print(f"                 {how}")
