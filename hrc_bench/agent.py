@@ -19,8 +19,11 @@ class Agent(Protocol):
     controls: tuple[str, ...]    #: ("g1",) or ("g1", "human"); the others are driven by the partner model
     config: dict                 #: JSON-serialisable configuration, written into every result
     # Optional: ``privileged = True`` makes evaluation call ``observe_partner(partner: dict)`` after each
-    # ``reset`` with the episode's partner (id, model, parameters). Only reference rows may use it: the
-    # board marks an agent with ``reference = True`` (or privileged) as a reference, never a contestant.
+    # ``reset`` with the episode's partner (id, model, parameters) and, if the agent has it,
+    # ``observe_privileged(state: dict | None)`` before every ``act`` with the env's
+    # ``privileged_state()`` (the G1's nominal command, the partner's intent; env/core.py). Only reference
+    # rows may use them: the board marks an agent with ``reference = True`` (or privileged) as a reference,
+    # never a contestant.
 
     def reset(self, seed: int) -> None:
         """Start an episode; any stochasticity is drawn from ``seed``."""

@@ -3,15 +3,17 @@
     python scripts/calibrate_partners.py run  [--levels 6] [--reps 1] [--workers 2]   # resumable
     python scripts/calibrate_partners.py plot                                          # docs/img + summary
     python scripts/calibrate_partners.py run --models hesitant:tolerance_n=8:50   # any parameter, over any span
+    python scripts/calibrate_partners.py run --agent privileged                     # the reference's headroom
 
 For every registered partner model that declares ``RANGES`` and ``DIFFICULTY`` (hrc_bench/humans/base.py),
 ``run`` sweeps the difficulty parameter over ``--levels`` evenly spaced values spanning its id and ood
-ranges together, with every other parameter at the middle of its id range, and evaluates robot-script
-(oracle anchors) on all nine scenarios: one ``hrc-bench evaluate`` run per model in
-``runs/calibration/<model>/`` (each partner level plays ``--reps`` episodes per scenario, with the
+ranges together, with every other parameter at the middle of its id range, and evaluates ``--agent``
+(default robot-script; oracle anchors) on all nine scenarios: one ``hrc-bench evaluate`` run per model in
+``runs/calibration/<agent>/<model>-<parameter>/`` (each partner level plays ``--reps`` episodes per scenario, with the
 protocol's seeds and start perturbations), resumable like any evaluation. ``plot`` reads those records
-and writes ``docs/img/partner_calibration.png`` (SR per category against the parameter, one panel per
-model, the id range shaded) and ``docs/partner_calibration.json`` (per model, level and category: n and
+and writes ``docs/img/partner_calibration.png`` (robot-script's SR per category against the parameter,
+one panel per model, the id range shaded; the privileged reference's SR over all categories dashed, where
+it was run) and ``docs/partner_calibration.json`` (per agent, model, level and category: n and
 successes). The ranges in hrc_bench/humans/models.py are chosen from this picture so that the script's
 SR spans the failure threshold (docs/PARTNERS.md).
 """
@@ -59,13 +61,6 @@ def models() -> dict:
     return out
 
 
-def _swept(partners: dict) -> str | None:
-    """The one parameter whose value differs between a calibration run's partners (None if none)."""
-    keys = {k for p in partners.values() for k in p["params"]}
-    varied = [k for k in sorted(keys) if len({json.dumps(p["params"].get(k)) for p in partners.values()}) > 1]
-    return varied[0] if len(varied) == 1 else None
-
-
 def run(a: argparse.Namespace) -> int:
     from hrc_bench.evaluation.runner import EvalConfig, evaluate
     chosen = a.models.split(",") if a.models else list(models())
@@ -76,11 +71,30 @@ def run(a: argparse.Namespace) -> int:
         span = tuple(float(x) for x in span.split(":")) if span else None
         plist = [{"id": f"{name}-cal-{k}", "model": name, "params": p}
                  for k, (_, p) in enumerate(sweep(cls, a.levels, key or None, span))]
-        cfg = EvalConfig(agent="robot-script", scenarios="all", split="test", episodes=len(plist) * a.reps,
-                         workers=a.workers, out=str(OUT / name))
-        print(f"{name}: {len(plist)} levels × {a.reps} reps × 9 scenarios", flush=True)
+        cfg = EvalConfig(agent=a.agent, scenarios="all", split="test", episodes=len(plist) * a.reps,
+                         workers=a.workers, out=str(OUT / a.agent / f"{name}-{key or cls.DIFFICULTY}"))
+        print(f"{a.agent} × {name}: {len(plist)} levels × {a.reps} reps × 9 scenarios", flush=True)
         evaluate(cfg, partners=plist, progress=not a.no_progress)
     return 0
+
+
+def _cells(rec: dict, swept: str) -> dict:
+    """``{(category, value): [n, successes]}`` of one calibration record swept over ``swept``."""
+    cats = {s: m["category"] for s, m in rec["scenarios"].items()}
+    level = {pid: p["params"][swept] for pid, p in rec["partners"].items()}
+    cell = defaultdict(lambda: [0, 0])
+    for e in rec["episodes"]:
+        x = level[e["partner_id"]]
+        x = x[0] if isinstance(x, (list, tuple)) else x
+        c = cell[(cats[e["scenario_id"]], x)]
+        c[0] += 1
+        c[1] += bool(e["success"]) and e.get("error") is None
+    return cell
+
+
+def _record(agent: str, name: str, key: str) -> dict | None:
+    f = OUT / agent / f"{name}-{key}" / "result.json"
+    return json.loads(f.read_text()) if f.exists() else None
 
 
 def plot(a: argparse.Namespace) -> int:
@@ -88,48 +102,45 @@ def plot(a: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    found = {name: cls for name, cls in models().items() if (OUT / name / "result.json").exists()}
+    found = {name: cls for name, cls in models().items() if _record("robot-script", name, cls.DIFFICULTY)}
     if not found:
-        print(f"no calibration records under {OUT}; run `{sys.argv[0]} run` first", file=sys.stderr)
+        print(f"no robot-script calibration records under {OUT}; run `{sys.argv[0]} run` first", file=sys.stderr)
         return 1
-    summary = {}
+    summary: dict = {}
     cols = min(4, len(found))
     rows = -(-len(found) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.3 * cols, 2.8 * rows), squeeze=False)
     for ax in axes.flat[len(found):]:
         ax.set_visible(False)
     for ax, (name, cls) in zip(axes.flat, sorted(found.items())):
-        rec = json.loads((OUT / name / "result.json").read_text())
-        cats = {s: m["category"] for s, m in rec["scenarios"].items()}
-        swept = _swept(rec["partners"]) or cls.DIFFICULTY     # the parameter this run varied
-        level = {pid: p["params"][swept] for pid, p in rec["partners"].items()}
-        cell = defaultdict(lambda: [0, 0])
-        for e in rec["episodes"]:
-            x = level[e["partner_id"]]
-            x = x[0] if isinstance(x, (list, tuple)) else x
-            c = cell[(cats[e["scenario_id"]], x)]
-            c[0] += 1
-            c[1] += bool(e["success"]) and e.get("error") is None
-        summary[name] = {"parameter": swept, "id": list(cls.RANGES[swept].id), "ood": list(cls.RANGES[swept].ood),
-                         "cells": [{"category": c, "value": x, "n": n, "successes": k}
-                                   for (c, x), (n, k) in sorted(cell.items())]}
-        for cat in sorted({c for c, _ in cell}):
-            xs = sorted(x for c, x in cell if c == cat)
-            ax.plot(xs, [100 * cell[(cat, x)][1] / cell[(cat, x)][0] for x in xs], marker="o", label=cat)
-        r = cls.RANGES[swept]
+        key, r = cls.DIFFICULTY, cls.RANGES[cls.DIFFICULTY]
+        for agent in ("robot-script", "privileged"):
+            rec = _record(agent, name, key)
+            if rec is None:
+                continue
+            cell = _cells(rec, key)
+            summary.setdefault(agent, {})[name] = {
+                "parameter": key, "id": list(r.id), "ood": list(r.ood),
+                "cells": [{"category": c, "value": x, "n": n, "successes": k} for (c, x), (n, k) in sorted(cell.items())]}
+            xs = sorted({x for _, x in cell})
+            if agent == "robot-script":
+                for cat in sorted({c for c, _ in cell}):
+                    ax.plot(xs, [100 * cell[(cat, x)][1] / cell[(cat, x)][0] for x in xs], marker="o", label=cat)
+            else:
+                tot = [[sum(v[i] for (c, y), v in cell.items() if y == x) for i in (0, 1)] for x in xs]
+                ax.plot(xs, [100 * k / n for n, k in tot], color="k", ls="--", marker="x", label="privileged, all")
         ax.axvspan(*r.id, color="0.9", zorder=0, label="id range")
         ax.axhspan(20, 80, color="tab:green", alpha=0.07, zorder=0)
         ax.set_title(name, fontsize=9)
-        ax.set_xlabel(swept, fontsize=8)
+        ax.set_xlabel(key, fontsize=8)
         ax.set_ylim(-5, 105)
         ax.tick_params(labelsize=7)
     for row in axes:
-        row[0].set_ylabel("robot-script SR (%)", fontsize=8)
-    axes.flat[0].legend(fontsize=7)
-    n_cat = max(n for v in summary.values() for c in v["cells"] for n in [c["n"]])
-    fig.suptitle("robot-script SR against each partner model's difficulty parameter (oracle anchors; each point "
-                 f"{n_cat} episodes, one per scenario of the category; grey: the id range; green band: 20-80 %)",
-                 fontsize=9)
+        row[0].set_ylabel("SR (%)", fontsize=8)
+    axes.flat[0].legend(fontsize=6)
+    fig.suptitle("SR against each partner model's difficulty parameter (oracle anchors; a point: robot-script, one "
+                 "episode per scenario of a category; dashed: the privileged reference over all nine; grey: the id "
+                 "range; green band: 20-80 %)", fontsize=8)
     fig.tight_layout()
     img = ROOT / "docs" / "img" / "partner_calibration.png"
     fig.savefig(img, dpi=110)
@@ -145,6 +156,7 @@ def main(argv=None) -> int:
     r.add_argument("--levels", type=int, default=6)
     r.add_argument("--reps", type=int, default=1)
     r.add_argument("--workers", type=int, default=2)
+    r.add_argument("--agent", default="robot-script", help="agent to evaluate (default robot-script)")
     r.add_argument("--models", default=None,
                    help="comma list, each MODEL or MODEL:PARAM to sweep another parameter (default: every "
                         "model with RANGES, each its DIFFICULTY)")

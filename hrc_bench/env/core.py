@@ -22,6 +22,7 @@ from hrc_bench.humans.base import PartnerContext, make_partner
 from hrc_bench.scenario import load_scenario
 from hrc_bench.task import action as A, observation as O
 from hrc_bench.task.nominal import nominal_command
+from hrc_bench.task.team import grasp_axis, internal_force
 from hrc_bench.task.transport import TransportTask
 from hrc_bench.world.camera import third_person
 from hrc_bench.world.world import AGENTS, StepReadings, World
@@ -155,8 +156,10 @@ class HRCCore:
                                self.cognition.path, self.cognition.path_yaw, self.cfg.nominal)
 
     def _partner_action(self, u_base: np.ndarray) -> np.ndarray:
+        f = self._readings.hand_force
+        squeeze = internal_force(f["g1"], f["human"], grasp_axis(self.task.spec, self._snap.obj.yaw))
         ctx = PartnerContext(self.task.t, self.world.dt_policy, u_base, np.asarray(self.cfg.action.scale),
-                             self._readings.hand_force["human"].copy(), self._snap.states["human"].yaw)
+                             f["human"].copy(), self._snap.states["human"].yaw, squeeze)
         a = A.validate(self.partner.act(self._obs["human"], ctx), "human (partner model)")
         # how much the body yields to the pull this step (humans/base.py; 1 unless the model says otherwise)
         self.world.body("human").yield_gain = float(np.clip(getattr(self.partner, "yield_gain", 1.0), 0.0, 1.0))
@@ -190,6 +193,21 @@ class HRCCore:
         """``agent``'s (210,) float32 observation of the last reset/step (zeros after a physics failure)."""
         self.life.require_reset("last_observation()")
         return self._obs[agent]
+
+    def privileged_state(self) -> dict:
+        """What a reference row may read before its next action and no contestant gets (never part of an
+        observation): ``{"t": s, "g1_nominal": (11,) the G1's u_base the next step applies (physical units,
+        control/command.py), "partner_intent": the partner model's ``intent(t)`` (humans/base.py; it drives the
+        human unless a learner does) or None}``.
+        None after a physics failure. Pure: reading it changes nothing."""
+        self.life.require_reset("privileged_state()")
+        obj = self.world.obj.state()
+        if not self.world.finite(obj):
+            return None
+        intent = getattr(self.partner, "intent", None)
+        t = self.task.t
+        return {"t": t, "g1_nominal": self.nominal("g1", obj),
+                "partner_intent": intent(t) if intent is not None else None}
 
     def applied_actions(self) -> dict:
         """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's

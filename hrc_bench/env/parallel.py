@@ -91,6 +91,11 @@ class HRCParallelEnv(ParallelEnv):
         """Both agents' actions the last step applied, the partner model's included (``HRCCore.applied_actions``)."""
         return self.core.applied_actions()
 
+    def privileged_state(self) -> dict | None:
+        """What a reference row may read before its next action (``HRCCore.privileged_state``): the G1's
+        nominal command and the partner's intent. Never part of an observation."""
+        return self.core.privileged_state()
+
     def poses(self) -> dict:
         """Base poses of the object, the G1 and the human now, exact floats (``HRCCore.poses``)."""
         return self.core.poses()

@@ -262,15 +262,23 @@ class EpisodeWorker:
             tape = self._tape(env, entry)
             loop = EpisodeLoop(env)
 
+            privileged = bool(getattr(self.agent, "privileged", False))   # a reference row: it may know
+            observe = getattr(self.agent, "observe_privileged", None) if privileged else None   # its partner
+            if observe is not None and not hasattr(env, "privileged_state"):
+                raise HRCError(f"agent {self.agent_ref!r} reads privileged_state(), which "
+                               f"{type(env).__name__} does not offer (hrc_bench's ParallelEnv does)")
+
             def start() -> None:
                 with _Watchdog(self.act_timeout_s, "agent.reset()"):
                     self.agent.reset(spec.agent_seed)
-                    if getattr(self.agent, "privileged", False):   # a reference row: it may know its partner
+                    if privileged:
                         self.agent.observe_partner(dict(spec.partner))
 
             def act(obs: dict) -> dict:
                 ts = time.perf_counter()
                 with _Watchdog(self.act_timeout_s, "agent.act()"):
+                    if observe is not None:
+                        observe(env.privileged_state())
                     raw = self.agent.act(obs)
                 decision_s.append(time.perf_counter() - ts)
                 return raw

@@ -25,6 +25,9 @@ class PartnerContext:
     hand_force: (2, 3) force the object exerts on the left/right hand [N], world frame, averaged over the
         last policy period.
     heading: the human's yaw [rad] (to rotate hand_force into its own frame).
+    internal_force: how hard the G1 and the human push (> 0) or pull (< 0) against each other through the
+        object [N], averaged over the last policy period (task/team.py ``internal_force``: the part of the
+        two agents' forces that moves nothing; the effort of moving the object is not in it).
     """
 
     t: float
@@ -33,6 +36,7 @@ class PartnerContext:
     scale: np.ndarray
     hand_force: np.ndarray
     heading: float
+    internal_force: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -79,14 +83,14 @@ class ParamRange:
 
 
 class ForceTolerance:
-    """How hard a person lets itself be pushed or pulled through the object before it lets go.
+    """How hard a person lets itself be pushed or pulled through the object by its partner before it lets go.
 
-    The felt force is the horizontal part of the force at its hands, summed over both hands: |Σ F_xy| [N]
-    (world plane; ``PartnerContext.hand_force``, the mean over the last policy period). Held above
-    ``limit_n`` for ``patience_s`` in a row, the person lets go for good: :meth:`feel` returns False, the
-    model's ``grip``, and the episode fails (a carried object drops; a pushed cart ends in "release",
-    task/transport.py). ``limit_n = None`` never lets go (the v1 partners). Measured with robot-script on S21
-    (docs/PARTNERS.md): 1–15 N while the two walk together, 45–60 N when the person stops and the G1 walks on.
+    The felt force is the internal force of the two agents' grip (``PartnerContext.internal_force``, the
+    mean over the last policy period, either sign): the part of the forces that moves nothing, so the
+    effort of pushing a cart or turning a load is not counted, only the G1 pushing or pulling against the
+    person. Held above ``limit_n`` [N] for ``patience_s`` [s] in a row, the person lets go for good:
+    :meth:`feel` returns False, the model's ``grip``, and the episode fails (a carried object drops; a
+    pushed cart ends in "release", task/transport.py). ``limit_n = None`` never lets go (the v1 partners).
     """
 
     def __init__(self, limit_n: float | None, patience_s: float):
@@ -100,8 +104,7 @@ class ForceTolerance:
         """Count this policy period; None while it holds on (the grip stays as it is), False once it lets go."""
         if self.limit_n is None or self.let_go:
             return False if self.let_go else None
-        f = ctx.hand_force.sum(axis=0)
-        self.over_s = self.over_s + ctx.dt if math.hypot(f[0], f[1]) > self.limit_n else 0.0
+        self.over_s = self.over_s + ctx.dt if abs(ctx.internal_force) > self.limit_n else 0.0
         self.let_go = self.over_s >= self.patience_s - 1e-9
         return False if self.let_go else None
 
@@ -121,6 +124,10 @@ class PartnerModel(Protocol):
     #   RANGES: dict[str, ParamRange]   where each parameter is drawn from, per split
     #   DIFFICULTY: str                 the key of RANGES that sets how hard the partner is
     # A model that declares RANGES takes part in the train / test-id / test-ood splits with no engine edit.
+    # Optional: ``intent(t: float) -> float | None``: the share of the nominal velocity (u_base's v_x, v_y, ω)
+    # it means to walk at over the policy period starting at ``t`` [s] (its next act()), or None when that
+    # depends on what it will feel (a follower). Privileged: only a reference row reads it
+    # (``HRCCore.privileged_state``), never a contestant's observation.
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         """Start an episode of ``scenario``; draw any randomness from ``rng`` only."""

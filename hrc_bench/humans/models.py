@@ -19,6 +19,7 @@ Protocol v2 does not draw it yet (docs/PARTNERS.md, "Letting go": not yet shown 
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import asdict, dataclass, field
 
@@ -41,11 +42,16 @@ def min_jerk(tau: float) -> float:
     return 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
 
 
+def lead_factor(t: float, speed_scale: float = 1.0, ramp_s: float = 2.0) -> float:
+    """The share of the nominal velocity a leader wants at time ``t`` [s]: ``speed_scale`` × s(t / ramp_s)."""
+    return speed_scale * min_jerk(t / ramp_s if ramp_s > 0 else 1.0)
+
+
 def lead(ctx: PartnerContext, speed_scale: float = 1.0, ramp_s: float = 2.0) -> np.ndarray:
     """The leader's wanted command: u_base with its velocity scaled by ``speed_scale`` and ramped up over
     ``ramp_s`` [s] by the minimum-jerk profile s(τ) (a smooth 0→1 gain with zero slope at both ends)."""
     u = ctx.u_base.copy()
-    u[:3] *= speed_scale * min_jerk(ctx.t / ramp_s if ramp_s > 0 else 1.0)
+    u[:3] *= lead_factor(ctx.t, speed_scale, ramp_s)
     return u
 
 
@@ -71,6 +77,11 @@ class _Model:
         """Models with a ``tolerance_n`` let go when pushed or pulled harder for longer (humans/base.py)."""
         self.grip = self.tolerance.feel(ctx)
 
+    def intent(self, t: float) -> float | None:
+        """The share of the nominal velocity it means to walk at over the policy period from ``t`` [s], or
+        None if that depends on what it feels (humans/base.py ``PartnerModel.intent``; privileged)."""
+        return None
+
 
 class Leader(_Model):
     name = "leader"
@@ -87,6 +98,9 @@ class Leader(_Model):
 
     def wanted(self, ctx: PartnerContext) -> np.ndarray:
         return lead(ctx, self.p.speed_scale, self.p.ramp_s)
+
+    def intent(self, t: float) -> float:
+        return lead_factor(t, self.p.speed_scale, self.p.ramp_s)
 
     def act(self, obs, ctx):
         self.feel(ctx)
@@ -163,6 +177,15 @@ class RoleSwitch(_Model):
             self.next_switch += float(self.rng.exponential(self.p.mean_switch_s))
         return (self.leader if self.role == "leader" else self.follower).act(obs, ctx)
 
+    def intent(self, t: float) -> float | None:
+        role, switch = self.role, self.next_switch
+        if t >= switch:                       # the switches its next act() makes, drawn from a copy of its rng
+            rng = copy.deepcopy(self.rng)
+            while t >= switch:
+                role = "follower" if role == "leader" else "leader"
+                switch += float(rng.exponential(self.p.mean_switch_s))
+        return self.leader.intent(t) if role == "leader" else None
+
 
 class Hesitant(_Model):
     name = "hesitant"
@@ -197,6 +220,10 @@ class Hesitant(_Model):
         self.yield_gain = 1.0 if self.moving else 1.0 - self.p.plant
         return _to_action(u, ctx)
 
+    def intent(self, t: float) -> float:
+        moving = self.moving if t < self.until else not self.moving   # the toggle its next act() makes
+        return self.leader.intent(t) if moving else 0.0
+
 
 class Noisy(_Model):
     name = "noisy"
@@ -218,6 +245,9 @@ class Noisy(_Model):
         u[5:11] += self.rng.normal(0.0, self.p.tremor_m, 6)
         return _to_action(u, ctx)
 
+    def intent(self, t: float) -> float:
+        return lead_factor(t)      # its noise is drawn when it acts: no one knows it before
+
 
 class Drifter(_Model):
     name = "drifter"
@@ -236,6 +266,9 @@ class Drifter(_Model):
         u[C.VY] += self.p.gain * self.p.offset_m
         u[C.WZ] += math.copysign(min(abs(u[C.WZ]), self.p.yaw_lead), u[C.WZ]) if abs(u[C.WZ]) > 0.02 else 0.0
         return _to_action(u, ctx)
+
+    def intent(self, t: float) -> float:
+        return lead_factor(t)
 
 
 class Fatigued(_Model):
@@ -258,9 +291,20 @@ class Fatigued(_Model):
     def act(self, obs, ctx):
         self.feel(ctx)
         u = lead(ctx)
-        tired = 1.0 - math.exp(-ctx.t / self.p.tau_s)
+        tired = self.tired(ctx.t)
         self.yield_gain = 1.0 - self.p.drag * tired
-        u[:3] *= 1.0 - (1.0 - self.p.min_speed) * tired
+        u[:3] *= self.speed(ctx.t)
         u[C.LEFT.start + 2] -= self.p.hand_drop_m * tired
         u[C.RIGHT.start + 2] -= self.p.hand_drop_m * tired
         return _to_action(u, ctx)
+
+    def tired(self, t: float) -> float:
+        """How tired at ``t`` [s]: 1 − exp(−t / τ), in [0, 1)."""
+        return 1.0 - math.exp(-t / self.p.tau_s)
+
+    def speed(self, t: float) -> float:
+        """Its speed's share of the nominal one, without the ramp: 1 − (1 − min_speed)·tired(t)."""
+        return 1.0 - (1.0 - self.p.min_speed) * self.tired(t)
+
+    def intent(self, t: float) -> float:
+        return lead_factor(t) * self.speed(t)

@@ -35,6 +35,32 @@ FORCE_LIMIT_N = 140.0
 """ISO/TS 15066:2016 Table A.2, hand/fingers, quasi-static contact [N]."""
 
 
+def grasp_axis(spec, obj_yaw: float) -> np.ndarray:
+    """(2,) unit vector, world plane: from the midpoint of the G1's two grasp points to the human's
+    (ScenarioSpec placements, object frame), turned by the object's yaw [rad]."""
+    g = 0.5 * (np.asarray(spec.g1.grasp_left[:2]) + np.asarray(spec.g1.grasp_right[:2]))
+    h = 0.5 * (np.asarray(spec.human.grasp_left[:2]) + np.asarray(spec.human.grasp_right[:2]))
+    d = h - g
+    c, s = math.cos(obj_yaw), math.sin(obj_yaw)
+    e = np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+    return e / max(float(np.linalg.norm(e)), 1e-9)
+
+
+def internal_force(force_on_g1: np.ndarray, force_on_human: np.ndarray, axis: np.ndarray) -> float:
+    """The internal force of the two agents' grip on the object [N]: how hard they push (> 0) or pull (< 0)
+    against each other through it, the part of their forces that moves nothing (the null space of the grasp
+    map; for two grasps in the plane it lies along the line between them: Walker, Freeman & Marcus,
+    "Analysis of motion and internal loading of objects grasped by multiple cooperating manipulators",
+    IJRR 1991). With f_g, f_h the forces the G1 and the human exert on the object (minus the forces the
+    object exerts on their hands, ``force_on_*`` (2, 3) [N] world, summed over the hands) and e the unit
+    ``axis`` from the G1's grasp to the human's (:func:`grasp_axis`): f_int = (f_g·e − f_h·e) / 2. The part
+    both put into moving the object (its friction, its inertia, turning it) is not in it."""
+    e = np.asarray(axis, dtype=np.float64)[:2]
+    f_g = -np.asarray(force_on_g1, dtype=np.float64).sum(axis=0)[:2]
+    f_h = -np.asarray(force_on_human, dtype=np.float64).sum(axis=0)[:2]
+    return 0.5 * float(f_g @ e - f_h @ e)
+
+
 @dataclass(frozen=True)
 class TeamConfig:
     """v_move [m/s]: speed above which an agent counts as moving. max_lag_s [s]: cross-correlation window.

@@ -76,6 +76,9 @@ class FakeEnv:
     def render(self):
         return np.full((48, 64, 3), (self.t * 40) % 255, dtype=np.uint8)
 
+    def privileged_state(self):
+        return {"t": 0.5 * self.t, "g1_nominal": np.zeros(11), "partner_intent": 0.1 * self.t}
+
     def describe(self):
         return {"scenario_id": self.scenario_id, "scenario": {"id": self.scenario_id,
                 "category": {"1": "OSP", "2": "SCT", "3": "SLH"}[self.scenario_id[5]],
@@ -117,6 +120,19 @@ class PeekingAgent(ZeroAgent):
 
     def observe_partner(self, partner):
         PeekingAgent.SEEN.append(dict(partner))
+
+
+class StateReadingAgent(PeekingAgent):
+    """A privileged agent that also reads the env's privileged state before each action (per process)."""
+    id = "fake-state-reading-v0"
+    STATES: list = []
+
+    def observe_privileged(self, state):
+        StateReadingAgent.STATES.append(("state", state["t"], state["partner_intent"]))
+
+    def act(self, obs):
+        StateReadingAgent.STATES.append(("act",))
+        return super().act(obs)
 
 
 class BothAgent(ZeroAgent):

@@ -177,3 +177,27 @@ def test_a_privileged_agent_is_told_its_partner_and_marked_a_reference(tmp_path)
     assert res.record["agent"]["privileged"] and res.record["agent"]["reference"]
     plain = _run(tmp_path / "z", "ZeroAgent", workers=0)
     assert not plain.record["agent"]["privileged"] and not plain.record["agent"]["reference"]
+
+
+def test_a_privileged_agent_reads_the_privileged_state_before_every_action(tmp_path):
+    from _eval_fakes import EPISODE_STEPS, StateReadingAgent
+    StateReadingAgent.STATES.clear()
+    res = _run(tmp_path, "StateReadingAgent", workers=0)
+    calls = StateReadingAgent.STATES
+    n = len(res.record["episodes"]) * EPISODE_STEPS
+    assert [c[0] for c in calls] == ["state", "act"] * n                    # each act() right after its state
+    assert [c[1] for c in calls[::2]][:EPISODE_STEPS] == [0.0, 0.5, 1.0]    # the state before that step
+
+
+def test_an_env_without_privileged_state_is_a_clear_error_for_an_agent_that_reads_it(tmp_path):
+    from _eval_fakes import FakeEnv
+
+    class Bare(FakeEnv):
+        privileged_state = property(lambda self: (_ for _ in ()).throw(AttributeError("privileged_state")))
+
+    cfg = EvalConfig(agent="_eval_fakes:StateReadingAgent", scenarios="S11", episodes=2, workers=0,
+                     out=str(tmp_path / "bare"))
+    factory = lambda spec, **kw: Bare(spec.scenario_id, spec.partner, kw["learners"], kw["anchors"])  # noqa: E731
+    res = evaluate(cfg, env_factory=factory, partners=PARTNERS, progress=False)
+    errs = [e["error"] for e in res.record["episodes"]]
+    assert all(e and "privileged_state()" in e and "Bare" in e for e in errs)

@@ -13,12 +13,13 @@ from hrc_bench.task.action import ActionConfig
 SCALE = np.asarray(ActionConfig().scale)
 
 
-def ctx(t, fx, fz=20.0):
-    """Both hands feel fx/2 forward and fz up (the load): a horizontal felt force of |fx| [N]."""
+def ctx(t, f_int, fz=20.0):
+    """The G1 pushes against the person with an internal force f_int [N] (a pull if negative); both hands
+    also carry fz of the load."""
     u = C.zeros()
     u[C.VX], u[C.HCOM] = 0.3, 0.97
-    f = np.array([[fx / 2, 0.0, fz], [fx / 2, 0.0, fz]])
-    return PartnerContext(t=t, dt=0.5, u_base=u, scale=SCALE, hand_force=f, heading=0.0)
+    f = np.array([[f_int / 2, 0.0, fz], [f_int / 2, 0.0, fz]])
+    return PartnerContext(t=t, dt=0.5, u_base=u, scale=SCALE, hand_force=f, heading=0.0, internal_force=f_int)
 
 
 def test_it_lets_go_only_after_patience_above_the_limit_and_for_good():
@@ -32,9 +33,12 @@ def test_it_lets_go_only_after_patience_above_the_limit_and_for_good():
     assert tol.feel(ctx(0.5, 0.0)) is None
 
 
-def test_the_vertical_load_is_not_felt_and_none_never_lets_go():
+def test_only_the_internal_force_is_felt_and_none_never_lets_go():
     tol = ForceTolerance(limit_n=30.0, patience_s=0.5)
     assert tol.feel(ctx(0.5, 10.0, fz=200.0)) is None  # carrying weight is not being pushed
+    hard = PartnerContext(t=1.0, dt=0.5, u_base=C.zeros(), scale=SCALE, heading=0.0, internal_force=0.0,
+                          hand_force=np.array([[40.0, 0.0, 0.0], [40.0, 0.0, 0.0]]))
+    assert tol.feel(hard) is None                      # its own effort of moving the object is not felt
     never = ForceTolerance(limit_n=None, patience_s=0.5)
     assert all(never.feel(ctx(0.5 * k, 500.0)) is None for k in range(10))
 
@@ -101,3 +105,34 @@ def test_a_person_may_let_go_and_grip_again_within_release_s(regrip, failure):
     _, _, term, _, info = env.step(zero, human_grip=True if regrip else None)
     assert info["g1"]["failure"] == failure and term["g1"] == (failure is not None)
     env.close()
+
+
+def test_internal_force_is_the_part_of_the_two_agents_forces_that_moves_nothing():
+    from hrc_bench.task.team import grasp_axis, internal_force
+    spec = plugins.load("scenarios", "HRC-S21-v0")                 # G1 at the table's −x end, human at +x
+    e = grasp_axis(spec, 0.0)
+    np.testing.assert_allclose(e, [1.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(grasp_axis(spec, np.pi / 2), [0.0, 1.0], atol=1e-9)   # turns with the object
+    on = lambda fx, fy=0.0: np.array([[fx / 2, fy / 2, -30.0], [fx / 2, fy / 2, -30.0]])   # noqa: E731
+    # the G1 pushes the table toward the person with 20 N and the person pushes back with 20 N: a squeeze
+    assert internal_force(on(-20.0), on(20.0), e) == pytest.approx(20.0)
+    assert internal_force(on(20.0), on(-20.0), e) == pytest.approx(-20.0)   # both pull: tension
+    # both push it the same way (+x, against friction): all of it moves the table, nothing is internal
+    assert internal_force(on(-15.0), on(-15.0), e) == pytest.approx(0.0)
+    # sideways forces and the load's weight are not along the grasp line
+    assert internal_force(on(0.0, 12.0), on(0.0, -12.0), e) == pytest.approx(0.0)
+
+
+def test_the_env_feeds_the_partner_the_internal_force_of_its_step():
+    """A hesitant partner that stops and plants its feet while the script walks on is squeezed."""
+    env = hrc_bench.parallel_env("HRC-S21-v0", human="hesitant",
+                                 human_params={"go_s": (1.0, 1.0), "stop_s": (3.0, 3.0), "plant": 1.0},
+                                 learners=("g1",))
+    seen = []
+    orig = env.core.partner.act
+    env.core.partner.act = lambda obs, c: (seen.append(c.internal_force), orig(obs, c))[1]
+    env.reset(seed=0)
+    for _ in range(8):
+        env.step({"g1": np.zeros(11, np.float32)})
+    env.close()
+    assert seen[0] == 0.0 and max(seen[3:]) > 20.0             # the G1 pushes the table into the paused person
