@@ -4,10 +4,13 @@ It is not a contestant (``reference = True``; the board shows it as a reference 
 protocol's episodes are solvable, and how far robot-script (a = 0) is from that. On top of the nominal
 controller it adds two residuals to the G1's command (u = u_base + M·a, ``ActionConfig.scale``):
 
-- **Lateral PI** on the object's offset from the plan: y₀ = the first anchor's lateral coordinate relative to
-  the object, in the G1's heading frame [m] (observation slice ``anchors``); I ← clip(I + y₀·dt, ±I_max);
-  a_vy = clip((k_p·y₀ + k_i·I) / 0.2 m, −1, 1). The integral removes the steady offset a constant
-  sideways pull (a drifter) leaves on the proportional nominal controller.
+- **Cross-track PI** on the object's lateral offset from the anchor path, from the env's
+  ``privileged_state()`` (env/core.py): e = path_error · n [m], with n the path's left normal, both in the
+  G1's heading frame; I ← clip(I + e·dt, ±I_max); the object is pushed back toward the path at
+  v = clip(k_p·e + k_i·I, ±v_max)·n [m/s], a_{vx,vy} += v / M. The integral removes the steady offset a
+  constant sideways pull (a drifter) leaves on the proportional nominal controller; taking the offset
+  across the path, not along the G1's own y axis, keeps it right when the G1 walks beside or across its
+  load (privileged-v0 read the first anchor's y in the G1's frame, which saturated on S32).
 - **Walking at the partner's pace** (privileged): before every action evaluation hands it the env's
   ``privileged_state()`` (env/core.py): the G1's nominal command u_base and the partner model's intent f,
   the share of the nominal velocity the partner means to walk at over the coming policy period
@@ -15,10 +18,11 @@ controller it adds two residuals to the G1's command (u = u_base + M·a, ``Actio
   fatigued one's slowing). It walks at the same share: a_{vx,vy,ω} += ``match`` · (f − 1) · u_base / M, so
   the two do not pull against each other and a partner that lets go when pulled too hard
   (``tolerance_n``) is not pulled. A partner whose pace depends on what it feels (a follower) has no intent
-  (None): then the nominal command stands.
+  (None): then it leads, pushing a cart the more firmly the more damped the follower
+  (:meth:`lead_share`), so that a heavily damped one is still brought home within the time limit.
 
-Everything it reads is in the G1's observation except the partner's identity and intent, which no
-contestant gets. ``privileged-v0`` had a "wait for a stopped partner" rule on the measured partner velocity
+It reads only the privileged state (and the partner's identity), which no contestant gets; without it
+(``observe_privileged`` not called) it is robot-script. ``privileged-v0`` had a "wait for a stopped partner" rule on the measured partner velocity
 instead (off, it cost balance: docs/experiments/v2probe-privileged-wait-test-id-21.json).
 """
 from __future__ import annotations
@@ -26,7 +30,6 @@ from __future__ import annotations
 import numpy as np
 
 from hrc_bench.task.action import ActionConfig
-from hrc_bench.task.observation import SLICES
 
 M = np.asarray(ActionConfig().scale, dtype=np.float64)
 """The action scale M (11,): u = u_base + M·a."""
@@ -42,9 +45,12 @@ class PrivilegedReference:
     reference = True           #: the board shows it as a reference row, not a contestant
 
     def __init__(self, checkpoint: str | None = None, kp: float = 1.0, ki: float = 0.5, i_max: float = 0.4,
-                 dt: float = 0.5, match: float = 1.0):
-        self.kp, self.ki, self.i_max, self.dt, self.match = float(kp), float(ki), float(i_max), float(dt), float(match)
-        self.config = {"kp": self.kp, "ki": self.ki, "i_max_m_s": self.i_max, "dt_s": self.dt, "match": self.match}
+                 v_max: float = 0.2, dt: float = 0.5, match: float = 1.0, b_ref: float = 30.0,
+                 lead_max: float = 1.8):
+        self.kp, self.ki, self.i_max, self.v_max = float(kp), float(ki), float(i_max), float(v_max)
+        self.dt, self.match, self.b_ref, self.lead_max = float(dt), float(match), float(b_ref), float(lead_max)
+        self.config = {"kp_1_s": self.kp, "ki_1_s2": self.ki, "i_max_m_s": self.i_max, "v_max_m_s": self.v_max,
+                       "dt_s": self.dt, "match": self.match, "b_ref_n_s_m": self.b_ref, "lead_max": self.lead_max}
         self.partner: dict = {}
         self.state: dict | None = None
         self.integral = 0.0
@@ -57,16 +63,34 @@ class PrivilegedReference:
         self.partner = dict(partner)
 
     def observe_privileged(self, state: dict | None) -> None:
-        """The env's ``privileged_state()`` before the coming action: ``g1_nominal`` (11,), ``partner_intent``."""
+        """The env's ``privileged_state()`` before the coming action (env/core.py)."""
         self.state = state
 
+    def lead_share(self, object_kind: str | None) -> float:
+        """The share of the nominal velocity it walks at with a partner that has no intent (a follower): a
+        heavily damped follower needs a firmer lead to finish in time, so pushing a cart it walks at
+        clip(b / ``b_ref``, 1, ``lead_max``) for the partner's known damping b [N·s/m]; carrying, or when b
+        is not known, at the plan's pace (1): dragging a follower through a carried load costs the G1 its
+        balance (measured with b_ref 30: 11 of the 12 SCT and S33 follower episodes of the first 21 per scenario of
+        test-id)."""
+        b = (self.partner.get("params") or {}).get("damping")
+        if b is None or object_kind != "cart":
+            return 1.0
+        return float(np.clip(float(b) / self.b_ref, 1.0, self.lead_max))
+
     def act(self, observations: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        o = observations["g1"]
         a = np.zeros(11, dtype=np.float64)
-        y0 = float(o[SLICES["anchors"]][1])
-        self.integral = float(np.clip(self.integral + y0 * self.dt, -self.i_max, self.i_max))
-        a[1] = (self.kp * y0 + self.ki * self.integral) / 0.2
-        f = None if self.state is None else self.state.get("partner_intent")
-        if f is not None and self.match:
-            a[:3] += self.match * (float(f) - 1.0) * np.asarray(self.state["g1_nominal"], float)[:3] / M[:3]
+        st = self.state
+        if st is not None:
+            tx, ty = np.asarray(st["path_tangent"], float)
+            n = np.array([-ty, tx])                                   # the path's left normal, G1 frame
+            e = float(np.asarray(st["path_error"], float) @ n)        # > 0: the path lies to the object's left
+            self.integral = float(np.clip(self.integral + e * self.dt, -self.i_max, self.i_max))
+            v = float(np.clip(self.kp * e + self.ki * self.integral, -self.v_max, self.v_max)) * n
+            a[:2] += v / M[:2]
+            f = st.get("partner_intent")
+            if f is None:                     # a partner that goes where it is pushed: lead it
+                f = self.lead_share(st.get("object_kind"))
+            if self.match:
+                a[:3] += self.match * (float(f) - 1.0) * np.asarray(st["g1_nominal"], float)[:3] / M[:3]
         return {"g1": np.clip(a, -1.0, 1.0).astype(np.float32)}

@@ -14,7 +14,8 @@ protocol's seeds and start perturbations), resumable like any evaluation. ``plot
 and writes ``docs/img/partner_calibration.png`` (robot-script's SR per category against the parameter,
 one panel per model, the id range shaded; the privileged reference's SR over all categories dashed, where
 it was run) and ``docs/partner_calibration.json`` (per agent, model, level and category: n and
-successes). The ranges in hrc_bench/humans/models.py are chosen from this picture so that the script's
+successes, and where they come from). A model with no robot-script record here takes the committed earlier
+pass, ``docs/partner_calibration_pass2.json``, when that swept the same parameter. The ranges in hrc_bench/humans/models.py are chosen from this picture so that the script's
 SR spans the failure threshold (docs/PARTNERS.md).
 """
 from __future__ import annotations
@@ -29,6 +30,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "runs" / "calibration"
+EARLIER = ROOT / "docs" / "partner_calibration_pass2.json"
+"""robot-script's sweeps of the earlier pass (session 5, an Intel Xeon), used for a model with no record here."""
 
 
 def sweep(model_cls, levels: int, key: str | None = None, span: tuple[float, float] | None = None
@@ -47,6 +50,8 @@ def sweep(model_cls, levels: int, key: str | None = None, span: tuple[float, flo
         for name, pr in ranges.items():
             v = round(float(x), 4) if name == key else round(0.5 * (pr.id[0] + pr.id[1]), 4)
             params[name] = (v, round(v + pr.width, 4)) if pr.width is not None else v
+        if key not in ranges:                        # a parameter protocol v2 does not draw: swept as given
+            params[key] = round(float(x), 4)
         out.append((round(float(x), 4), params))
     return out
 
@@ -102,7 +107,22 @@ def plot(a: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    found = {name: cls for name, cls in models().items() if _record("robot-script", name, cls.DIFFICULTY)}
+    earlier = json.loads(EARLIER.read_text()) if EARLIER.exists() else {}
+    def cells_of(agent: str, name: str, key: str):
+        """(cells, source) from this machine's records, else robot-script's from the earlier committed pass when
+        it swept the same parameter (same behaviour: letting go is off for these models)."""
+        rec = _record(agent, name, key)
+        if rec is not None:
+            return _cells(rec, key), "runs/calibration"
+        old = earlier.get(name) if agent == "robot-script" else None
+        if old and old["parameter"] == key:
+            cell = defaultdict(lambda: [0, 0])
+            for c in old["cells"]:
+                cell[(c["category"], c["value"])] = [c["n"], c["successes"]]
+            return cell, EARLIER.name
+        return None, None
+
+    found = {name: cls for name, cls in models().items() if cells_of("robot-script", name, cls.DIFFICULTY)[0]}
     if not found:
         print(f"no robot-script calibration records under {OUT}; run `{sys.argv[0]} run` first", file=sys.stderr)
         return 1
@@ -115,12 +135,11 @@ def plot(a: argparse.Namespace) -> int:
     for ax, (name, cls) in zip(axes.flat, sorted(found.items())):
         key, r = cls.DIFFICULTY, cls.RANGES[cls.DIFFICULTY]
         for agent in ("robot-script", "privileged"):
-            rec = _record(agent, name, key)
-            if rec is None:
+            cell, source = cells_of(agent, name, key)
+            if cell is None:
                 continue
-            cell = _cells(rec, key)
             summary.setdefault(agent, {})[name] = {
-                "parameter": key, "id": list(r.id), "ood": list(r.ood),
+                "parameter": key, "id": list(r.id), "ood": list(r.ood), "source": source,
                 "cells": [{"category": c, "value": x, "n": n, "successes": k} for (c, x), (n, k) in sorted(cell.items())]}
             xs = sorted({x for _, x in cell})
             if agent == "robot-script":
@@ -138,9 +157,9 @@ def plot(a: argparse.Namespace) -> int:
     for row in axes:
         row[0].set_ylabel("SR (%)", fontsize=8)
     axes.flat[0].legend(fontsize=6)
-    fig.suptitle("SR against each partner model's difficulty parameter (oracle anchors; a point: robot-script, one "
-                 "episode per scenario of a category; dashed: the privileged reference over all nine; grey: the id "
-                 "range; green band: 20-80 %)", fontsize=8)
+    fig.suptitle("SR against each partner model's difficulty parameter (oracle anchors)\na point: robot-script, one "
+                 "episode per scenario of a category; dashed: the privileged reference over all nine scenarios; "
+                 "grey: the id range; green band: 20-80 %", fontsize=8)
     fig.tight_layout()
     img = ROOT / "docs" / "img" / "partner_calibration.png"
     fig.savefig(img, dpi=110)

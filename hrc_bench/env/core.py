@@ -21,6 +21,7 @@ from hrc_bench.errors import ActionError
 from hrc_bench.humans.base import PartnerContext, make_partner
 from hrc_bench.scenario import load_scenario
 from hrc_bench.task import action as A, observation as O
+from hrc_bench.geometry import closest_on_path
 from hrc_bench.task.nominal import nominal_command
 from hrc_bench.task.team import grasp_axis, internal_force
 from hrc_bench.task.transport import TransportTask
@@ -196,18 +197,30 @@ class HRCCore:
 
     def privileged_state(self) -> dict:
         """What a reference row may read before its next action and no contestant gets (never part of an
-        observation): ``{"t": s, "g1_nominal": (11,) the G1's u_base the next step applies (physical units,
-        control/command.py), "partner_intent": the partner model's ``intent(t)`` (humans/base.py; it drives the
-        human unless a learner does) or None}``.
-        None after a physics failure. Pure: reading it changes nothing."""
+        observation), or None after a physics failure. Pure: reading it changes nothing.
+
+        ``t`` [s]; ``g1_nominal`` (11,): the G1's u_base the next step applies (physical units,
+        control/command.py); ``partner_intent``: the partner model's ``intent(t)`` (humans/base.py; it drives
+        the human unless a learner does) or None; ``path_error`` (2,) [m]: from the object's CoM to its closest
+        point on the anchor path, and ``path_tangent`` (2,): the path's unit direction there, both in the G1's
+        heading frame (x along its heading, y to its left); ``object_kind``: the scenario object's kind
+        ("cart" is pushed on its wheels, the others are carried)."""
         self.life.require_reset("privileged_state()")
         obj = self.world.obj.state()
         if not self.world.finite(obj):
             return None
         intent = getattr(self.partner, "intent", None)
         t = self.task.t
+        path = np.asarray(self.cognition.path, dtype=np.float64)
+        i, frac, _ = closest_on_path(path, obj.pos[:2])
+        seg = path[i + 1] - path[i]
+        closest = path[i] + frac * seg
+        tangent = seg / max(float(np.linalg.norm(seg)), 1e-9)
+        R = O.heading_rotation(self._snap.states["g1"].yaw)
         return {"t": t, "g1_nominal": self.nominal("g1", obj),
-                "partner_intent": intent(t) if intent is not None else None}
+                "partner_intent": intent(t) if intent is not None else None,
+                "path_error": R @ (closest - obj.pos[:2]), "path_tangent": R @ tangent,
+                "object_kind": self.task.spec.object.kind}
 
     def applied_actions(self) -> dict:
         """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's

@@ -86,8 +86,9 @@ class _Model:
 class Leader(_Model):
     name = "leader"
     id = "leader-v0"
-    DIFFICULTY = "speed_scale"
-    RANGES = {"speed_scale": R(id=(0.8, 1.5), ood=(1.5, 1.8)), "ramp_s": R(id=(1.0, 3.0), ood=(0.3, 1.0), harder="low")}
+    DIFFICULTY = "tolerance_n"
+    RANGES = {"speed_scale": R(id=(0.8, 1.5), ood=(1.5, 1.8)), "ramp_s": R(id=(1.0, 3.0), ood=(0.3, 1.0), harder="low"),
+              "tolerance_n": R(id=(6.0, 16.0), ood=(3.0, 6.0), harder="low")}
 
     @dataclass
     class Params:
@@ -190,8 +191,9 @@ class RoleSwitch(_Model):
 class Hesitant(_Model):
     name = "hesitant"
     id = "hesitant-v0"
-    DIFFICULTY = "stop_s"
+    DIFFICULTY = "tolerance_n"
     RANGES = {"stop_s": R(id=(1.0, 4.0), ood=(4.0, 6.0), width=0.5),
+              "tolerance_n": R(id=(12.0, 30.0), ood=(8.0, 12.0), harder="low"),
               "plant": R(id=(0.0, 0.9), ood=(0.9, 1.0)),
               "go_s": R(id=(1.5, 4.0), ood=(0.8, 1.5), harder="low", width=0.6)}
 
@@ -274,8 +276,9 @@ class Drifter(_Model):
 class Fatigued(_Model):
     name = "fatigued"
     id = "fatigued-v0"
-    DIFFICULTY = "min_speed"
+    DIFFICULTY = "tolerance_n"
     RANGES = {"min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low"),
+              "tolerance_n": R(id=(5.0, 15.0), ood=(3.0, 5.0), harder="low"),
               "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
               "drag": R(id=(0.0, 0.9), ood=(0.9, 1.0))}
 

@@ -56,8 +56,8 @@ assert _i == DIM  # layout is static; checked once at import
 FRAME = slice(0, SLICES["rays"].start)  # the 58 values kept in the temporal buffer
 
 
-def _rot(yaw: float) -> np.ndarray:
-    """World → frame rotation (2, 2) for a frame with heading ``yaw``."""
+def heading_rotation(yaw: float) -> np.ndarray:
+    """World → frame rotation (2, 2) for a frame with heading ``yaw`` [rad]."""
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, s], [-s, c]])
 
@@ -66,7 +66,7 @@ def to_heading(points: np.ndarray, base_xy: np.ndarray, yaw: float) -> np.ndarra
     """World points (..., 3) → heading frame of an agent at base_xy (2,), yaw; z unchanged."""
     pts = np.array(points, float)
     out = pts.copy()
-    out[..., :2] = (pts[..., :2] - base_xy) @ _rot(yaw).T
+    out[..., :2] = (pts[..., :2] - base_xy) @ heading_rotation(yaw).T
     return out
 
 
@@ -88,10 +88,10 @@ class ObservationBuilder:
         """me / partner: agent states (base_xy, base_vel_xy, yaw, com_height, torso_pitch, wrists (2,3) world).
         obj: ObjectState. anchors_xy: (5, 2) world. contacts: (4,) in {0, 1}. ray_dist: (36,) [m]. goal: Pose2D."""
         o = np.empty(DIM)
-        R = _rot(me.yaw)
+        R = heading_rotation(me.yaw)
         b = me.base_xy
         o[SLICES["anchors"]] = ((anchors_xy - obj.pos[:2]) @ R.T).ravel()
-        Rg = _rot(goal.yaw)
+        Rg = heading_rotation(goal.yaw)
         o[SLICES["ego_pos"]] = Rg @ (b - np.array([goal.x, goal.y]))
         o[SLICES["ego_vel"]] = Rg @ me.base_vel_xy
         o[SLICES["ego_yaw"]] = wrap(me.yaw - goal.yaw)

@@ -3,28 +3,47 @@ intent, from the env's privileged state)."""
 import numpy as np
 import pytest
 
-from hrc_bench.task.observation import DIM, SLICES
+from hrc_bench.task.observation import DIM
 from hrc_bench_agents.privileged import PrivilegedReference
 
 
-def obs(y0=0.0, ptn_v=(0.0, 0.0)):
-    o = np.zeros(DIM, np.float32)
-    o[SLICES["anchors"].start + 1] = y0
-    o[SLICES["ptn_vel"]] = ptn_v
-    return {"g1": o}
+def obs():
+    return {"g1": np.zeros(DIM, np.float32)}
 
 
-def test_integral_action_grows_under_a_constant_offset_and_is_bounded():
-    agent = PrivilegedReference(kp=1.0, ki=0.5, i_max=0.4)
+def state(error=(0.0, 0.0), tangent=(1.0, 0.0), intent=None, u=None):
+    return {"t": 0.0, "g1_nominal": np.zeros(11) if u is None else u, "partner_intent": intent,
+            "path_error": np.asarray(error, float), "path_tangent": np.asarray(tangent, float)}
+
+
+def test_integral_action_on_the_cross_track_error_grows_under_a_constant_offset_and_is_bounded():
+    from hrc_bench_agents.privileged import M
+    agent = PrivilegedReference(kp=1.0, ki=0.5, i_max=0.4, v_max=0.2)
     agent.reset(0)
-    a = [float(agent.act(obs(0.02))["g1"][1]) for _ in range(5)]
-    assert a[0] == pytest.approx((0.02 + 0.5 * 0.01) / 0.2)            # kp·y0 + ki·(y0·dt), per 0.2 m
-    assert all(b > c for b, c in zip(a[1:], a[:-1]))                   # the integral keeps pushing
+    v = []
+    for _ in range(5):                       # the path lies 2 cm to the object's left (G1 facing along it)
+        agent.observe_privileged(state(error=(0.0, 0.02)))
+        v.append(float(agent.act(obs())["g1"][1]) * M[1])
+    assert v[0] == pytest.approx(0.02 + 0.5 * 0.01, rel=1e-5)          # kp·e + ki·(e·dt) [m/s], to the left
+    assert all(b > c for b, c in zip(v[1:], v[:-1]))                   # the integral keeps pushing
     for _ in range(200):
-        agent.act(obs(0.5))
-    assert agent.integral == pytest.approx(0.4) and float(agent.act(obs(0.5))["g1"][1]) == 1.0
+        agent.observe_privileged(state(error=(0.0, 0.5)))
+        agent.act(obs())
+    assert agent.integral == pytest.approx(0.4) and float(agent.act(obs())["g1"][1]) * M[1] == pytest.approx(0.2)
     agent.reset(1)
     assert agent.integral == 0.0
+
+
+def test_the_cross_track_correction_is_across_the_path_in_the_g1s_frame():
+    """A G1 walking beside its load (the path along its y axis): the offset across the path is along its x."""
+    agent = PrivilegedReference()
+    agent.reset(0)
+    agent.observe_privileged(state(error=(0.1, 0.3), tangent=(0.0, 1.0)))   # 0.3 m along the path: no error
+    a = agent.act(obs())["g1"]
+    assert a[0] > 0 and a[1] == pytest.approx(0.0, abs=1e-6)
+    agent.reset(0)
+    agent.observe_privileged(state(error=(0.0, 0.3), tangent=(0.0, 1.0)))
+    assert not agent.act(obs())["g1"].any()
 
 
 def test_it_walks_at_the_share_of_the_nominal_velocity_the_partner_means_to_walk_at():
@@ -34,19 +53,19 @@ def test_it_walks_at_the_share_of_the_nominal_velocity_the_partner_means_to_walk
     agent = PrivilegedReference()
     agent.reset(0)
     assert not agent.act(obs())["g1"].any()                              # no state known: the nominal command
-    agent.observe_privileged({"t": 3.0, "g1_nominal": u, "partner_intent": 0.0})
+    agent.observe_privileged(state(u=u, intent=0.0))
     a = agent.act(obs())["g1"]
     np.testing.assert_allclose(u[:3] + M[:3] * a[:3], 0.0, atol=1e-6)    # a paused partner: the G1 stops too
-    agent.observe_privileged({"t": 3.5, "g1_nominal": u, "partner_intent": 1.4})
+    agent.observe_privileged(state(u=u, intent=1.4))
     np.testing.assert_allclose((u[:3] + M[:3] * agent.act(obs())["g1"][:3]) / u[:3], 1.4, rtol=1e-5)
-    agent.observe_privileged({"t": 4.0, "g1_nominal": u, "partner_intent": None})   # a follower: no intent
+    agent.observe_privileged(state(u=u, intent=None))   # a follower: no intent
     assert not agent.act(obs())["g1"].any()
     fast = 10.0 * u
-    agent.observe_privileged({"t": 4.5, "g1_nominal": fast, "partner_intent": 0.0})
+    agent.observe_privileged(state(u=fast, intent=0.0))
     assert np.all(np.abs(agent.act(obs())["g1"]) <= 1.0)                   # the residual stays an action
     off = PrivilegedReference(match=0.0)
     off.reset(0)
-    off.observe_privileged({"t": 3.0, "g1_nominal": u, "partner_intent": 0.0})
+    off.observe_privileged(state(u=u, intent=0.0))
     assert not off.act(obs())["g1"].any()
 
 
@@ -55,9 +74,12 @@ def test_evaluation_hands_it_the_real_envs_privileged_state():
     env = hrc_bench.parallel_env("HRC-S21-v0", human="hesitant", learners=("g1",))
     try:
         obs_, _ = env.reset(seed=3)
-        state = env.privileged_state()
-        np.testing.assert_allclose(state["g1_nominal"], env.core.nominal("g1"))
-        assert state["t"] == 0.0 and state["partner_intent"] == pytest.approx(0.0)   # its ramp starts at rest
+        st = env.privileged_state()
+        np.testing.assert_allclose(st["g1_nominal"], env.core.nominal("g1"))
+        assert st["t"] == 0.0 and st["partner_intent"] == pytest.approx(0.0)   # its ramp starts at rest
+        assert np.linalg.norm(st["path_tangent"]) == pytest.approx(1.0)
+        assert np.linalg.norm(st["path_error"]) < 0.15                        # it starts near the path
+        assert st["object_kind"] == "box"                                      # S21 carries a table
         env.step({"g1": np.zeros(11, np.float32)})
         assert env.privileged_state()["partner_intent"] > 0.0
     finally:
@@ -68,3 +90,19 @@ def test_evaluation_hands_it_the_real_envs_privileged_state():
         assert follower.privileged_state()["partner_intent"] is None
     finally:
         follower.close()
+
+
+def test_it_leads_a_damped_follower_firmly_only_when_pushing_a_cart():
+    from hrc_bench_agents.privileged import M
+    u = np.zeros(11)
+    u[0] = 0.3
+    agent = PrivilegedReference(b_ref=30.0, lead_max=1.8)
+    for damping, kind, share in ((45.0, "cart", 1.5), (120.0, "cart", 1.8), (20.0, "cart", 1.0),
+                                 (120.0, "box", 1.0), (None, "cart", 1.0)):
+        agent.reset(0)
+        agent.observe_partner({"model": "follower", "params": {} if damping is None else {"damping": damping}})
+        st = state(u=u, intent=None)
+        st["object_kind"] = kind
+        agent.observe_privileged(st)
+        a = agent.act(obs())["g1"]
+        assert (u[0] + M[0] * a[0]) / u[0] == pytest.approx(share, rel=1e-5), (damping, kind)
