@@ -18,10 +18,10 @@ from hrc_bench.env.lifecycle import Lifecycle
 from hrc_bench.env.sensing import Sensing
 from hrc_bench.env.timing import timed
 from hrc_bench.errors import ActionError
+from hrc_bench.geometry import closest_on_path
 from hrc_bench.humans.base import PartnerContext, make_partner
 from hrc_bench.scenario import load_scenario
 from hrc_bench.task import action as A, observation as O
-from hrc_bench.geometry import closest_on_path
 from hrc_bench.task.nominal import nominal_command
 from hrc_bench.task.team import grasp_axis, internal_force
 from hrc_bench.task.transport import TransportTask
@@ -195,7 +195,7 @@ class HRCCore:
         self.life.require_reset("last_observation()")
         return self._obs[agent]
 
-    def privileged_state(self) -> dict:
+    def privileged_state(self) -> dict | None:
         """What a reference row may read before its next action and no contestant gets (never part of an
         observation), or None after a physics failure. Pure: reading it changes nothing.
 
