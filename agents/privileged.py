@@ -71,8 +71,8 @@ class PrivilegedReference:
         heavily damped follower needs a firmer lead to finish in time, so pushing a cart it walks at
         clip(b / ``b_ref``, 1, ``lead_max``) for the partner's known damping b [N·s/m]; carrying, or when b
         is not known, at the plan's pace (1): dragging a follower through a carried load costs the G1 its
-        balance (measured with b_ref 30: 11 of the 12 SCT and S33 follower episodes of the first 21 per scenario of
-        test-id)."""
+        balance (measured with b_ref 30 by a one-off script, not committed, that played the follower
+        episodes of the first 21 per scenario of test-id: 11 of the 12 SCT and S33 ones lost balance)."""
         b = (self.partner.get("params") or {}).get("damping")
         if b is None or object_kind != "cart":
             return 1.0
