@@ -129,6 +129,7 @@ class G1WholeBodyController:
         self.posture_task.target[:] = self.q_nominal[7:]
         self.qp_failures = 0
         self._hull_cache = None
+        self._origin_q = None  # origin_stance()
         self.q_ref = self.q_nominal.copy()
         self.v_ref = np.zeros(m.nv)
         self.balance_offset = np.zeros(2)  # pelvis x-y offset from the locomotion reference [m] (regulate_balance)
@@ -156,6 +157,7 @@ class G1WholeBodyController:
         (None: the nominal arm pose). Returns q_ref (nq,). Raises ControllerError if unreachable."""
         x, y, yaw = map(float, base)
         self.solver = QPSolver(self.cfg.osqp)  # a fresh solver: no warm start carried over between episodes
+        self.balance_offset[:] = 0.0  # the IK below stands on the locomotion reference, whatever came before
         q = self.q_nominal.copy()
         q[:2] = x, y
         q[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0, 0, yaw)).coeffs()
@@ -193,6 +195,14 @@ class G1WholeBodyController:
         self.monitor.reset()
         self.balance_offset[:] = 0.0
         return self.q_ref
+
+    def origin_stance(self) -> np.ndarray:
+        """(nq,) the configuration ``reset()`` gives at the origin with the nominal arms: computed by the first
+        call (a reset, ~30 ms of IK), then kept (a copy each call). A G1 (re)built in the simulator stands so
+        until its first reset; a rebuilt world, which keeps the controller, then costs no IK for it."""
+        if self._origin_q is None:
+            self._origin_q = self.reset((0.0, 0.0, 0.0), self.default_wrists).copy()
+        return self._origin_q.copy()
 
     def regulate_balance(self, s: MeasuredState, hand_forces: np.ndarray, dt: float) -> None:
         """Integrate the pelvis offset against the quasi-static ZMP's distance from the centre of the feet.

@@ -83,13 +83,16 @@ class G1Robot:
         self._cid = p.createConstraint(self.body_id, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 1.0], **kw)
         self._hand_forces = np.zeros((2, 3))
         self._t_acc = 0.0
-        self.reset((0.0, 0.0, 0.0), self.ctrl.default_wrists)
+        self._place(self.ctrl.origin_stance())  # as a new robot stands, until the first reset()
 
     # ------------------------------------------------------------------ public API
     def reset(self, base: tuple[float, float, float], wrist_targets: np.ndarray) -> None:
         """Stand at base (x [m], y [m], yaw [rad]) with the hands at wrist_targets (2, 3) [m] in the heading
         frame; these become the wrist base pose that the command's Δp offsets are relative to."""
-        q = self.ctrl.reset(base, wrist_targets)
+        self._place(self.ctrl.reset(base, wrist_targets))
+
+    def _place(self, q: np.ndarray) -> None:
+        """Put the PyBullet body at configuration q (nq,), at rest, its motors and base constraint holding q."""
         pos, orn = self._com_pose(q)
         kw = self._kw
         p.resetBasePositionAndOrientation(self.body_id, pos, orn, **kw)
