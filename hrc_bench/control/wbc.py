@@ -24,8 +24,12 @@ from .limits import JointPositionLimit, JointVelocityLimit
 from .locomotion import GaitConfig, KinematicGait, LocomotionModel, rot2
 from .qp import OSQPSettings, QPSolver, build_qp
 from .shaper import DEFAULT_ACCEL, DEFAULT_RATE, CommandShaper
-from .tasks import (ComHeightTask, ComPlanarTask, FrameTask, Kinematics, PitchTask, PlanarBaseTask, PositionTask,
-                    PostureTask)
+from .tasks import Kinematics, PitchTask
+from .wbc_tasks import TickReference, make_tasks
+
+#: the QP's tasks by name (control/wbc_tasks.py ``WBC_TASKS``), in row order
+DEFAULT_TASKS = ("foot_left", "foot_right", "pelvis", "torso", "com_height", "com_xy", "wrist_left", "wrist_right",
+                 "posture")
 
 
 SOLE_CENTRE_X = float(SOLE_CORNERS[:, 0].mean())  # sole centre ahead of the ankle [m]
@@ -36,6 +40,7 @@ class WBCConfig:
     """Every rate, gain and limit of the G1 controller (docs/CONTROLLER.md gives the sources)."""
 
     wbc_rate: float = 120.0  #: whole-body QP rate f_high [Hz]; a divisor of the physics rate works best
+    tasks: tuple = DEFAULT_TASKS  #: the QP's tasks by name, in row order (control/wbc_tasks.py registers them)
     # --- task weights [1/unit²] and per-tick gains k (share of the error removed per tick) ---
     w_foot: tuple = (1000.0, 1000.0, 1000.0, 300.0, 300.0, 300.0)  #: stance/swing foot pose (pos, rot)
     w_base: tuple = (100.0, 100.0, 100.0)  #: pelvis x, y, yaw
@@ -107,16 +112,9 @@ class G1WholeBodyController:
         self.kin = Kinematics(self.model, data)
         self.kin_meas = Kinematics(self.model)
         m = self.model
-        self.foot_tasks = [FrameTask(m, f, cfg.w_foot, cfg.gain) for f in FEET]
-        # pelvis: x, y, yaw + level (roll/pitch) rows; torso: pitch + roll-level row
-        self.base_task = PlanarBaseTask(m, PELVIS, (*cfg.w_base, cfg.w_upright, cfg.w_upright), cfg.gain, level=True)
-        self.pitch_task = PitchTask(m, TORSO, (cfg.w_pitch, cfg.w_torso_roll), cfg.gain, roll=True)
-        self.com_task = ComHeightTask(cfg.w_com, cfg.gain)
-        self.com_xy_task = ComPlanarTask(0.0, cfg.gain)
-        self.wrist_tasks = [PositionTask(m, h, cfg.w_wrist, cfg.gain) for h in HANDS]
-        self.posture_task = PostureTask(m, cfg.w_posture, cfg.gain_posture)
-        self.tasks = [*self.foot_tasks, self.base_task, self.pitch_task, self.com_task, self.com_xy_task,
-                      *self.wrist_tasks, self.posture_task]
+        #: the QP's tasks (control/wbc_tasks.py), each following its share of the tick's reference
+        self.tasks = make_tasks(cfg.tasks, m, cfg)
+        self.task_by_name = dict(zip(cfg.tasks, self.tasks))
         self.limits = [JointPositionLimit(m, cfg.joint_position_gain, cfg.joint_position_margin),
                        JointVelocityLimit(m, cfg.joint_velocity_scale)]
         self.solver = QPSolver(cfg.osqp)
@@ -126,13 +124,14 @@ class G1WholeBodyController:
         self.monitor = BalanceMonitor(cfg.balance_grace)
         self.dt = 1.0 / cfg.wbc_rate
         self.q_nominal = np.concatenate([[0, 0, 0.8, 0, 0, 0, 1], nominal_joints(m)])
-        self.posture_task.target[:] = self.q_nominal[7:]
         self.qp_failures = 0
         self._hull_cache = None
         self._origin_q = None  # origin_stance()
         self.q_ref = self.q_nominal.copy()
         self.v_ref = np.zeros(m.nv)
         self.balance_offset = np.zeros(2)  # pelvis x-y offset from the locomotion reference [m] (regulate_balance)
+        self.hand_forces_filtered = np.zeros((2, 3))  # low-passed hand forces of the admittance [N] (control)
+        self._command = None  # the last set_command's u (11,), before the admittance; None since reset
         self._fids = {n: m.getFrameId(n) for n in (*FEET, *HANDS, PELVIS, TORSO)}
         self._measure_fids = [self._fids[n] for n in (*FEET, *HANDS, PELVIS, TORSO)]
         self._stand_on_floor(self.q_nominal)
@@ -173,13 +172,16 @@ class G1WholeBodyController:
         self.shaper.reset(u)
         self.qp_failures = 0
         # IK: hold feet, base and posture, bring the hands to their targets (converges in ~60 ticks)
-        self.com_task.weight[:] = 0.0  # let the CoM height settle where the arms put it
+        com = self.task_by_name.get("com_height")
+        if com is not None:
+            com.weight[:] = 0.0  # let the CoM height settle where the arms put it
         for _ in range(400):
             self.shaper.target[C.HCOM] = self.shaper.value[C.HCOM] = self.measure(self.q_ref).com[2]
             self._solve_tick(self.dt, advance=False)
             if np.abs(self.v_ref).max() * self.dt < 1e-6:  # converged (typically 60–120 iterations)
                 break
-        self.com_task.weight[:] = self.cfg.w_com
+        if com is not None:
+            com.weight[:] = self.cfg.w_com
         s = self.measure(self.q_ref)
         err = np.abs(s.wrists - self.wrist_world(np.zeros(6))).max()
         if err > 0.02:
@@ -194,6 +196,8 @@ class G1WholeBodyController:
         self.qp_failures = 0
         self.monitor.reset()
         self.balance_offset[:] = 0.0
+        self.hand_forces_filtered[:] = 0.0
+        self._command = None
         return self.q_ref
 
     def origin_stance(self) -> np.ndarray:
@@ -242,7 +246,49 @@ class G1WholeBodyController:
         if u.shape != (C.DIM,) or not np.isfinite(u).all():
             raise ControllerError(f"internal: the controller's command must be a finite ({C.DIM},) array of "
                                   f"physical units, got shape {u.shape}")
+        self._command = np.array(u, float)
         self.shaper.set_target(u)
+
+    # ------------------------------------------------------------------ the control period
+    def control(self, q_meas: np.ndarray, hand_forces: np.ndarray, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """One control period of ``n`` WBC ticks from the measured configuration q_meas (nq,) and the forces
+        the object exerts on the hands, hand_forces (2, 3) [N] world. In order: measure → keep the reference
+        within reach of the measured pelvis (``pull_back``) → balance monitor → balance regulation → the
+        admittance's correction of the last command (``admittance``) → n shaper + QP ticks. Returns
+        (q_ref (nq,), v_ref (nv,)) for the simulator to track (views: copy to keep)."""
+        T = n * self.dt
+        s = self.measure(q_meas)
+        self.pull_back(q_meas[:2], float(s.base[2]))
+        self.monitor.update(self.balance_margin(s, hand_forces), T)
+        self.regulate_balance(s, hand_forces, T)
+        if self._command is not None:
+            u = self._command.copy()
+            u[:3] += self.admittance(s, hand_forces)
+            self.shaper.set_target(u)
+        for _ in range(n):
+            q = self.tick()
+        return q, self.v_ref
+
+    def admittance(self, s: MeasuredState, hand_forces: np.ndarray) -> np.ndarray:
+        """(3,) base-velocity correction (v_x, v_y [m/s], ω [rad/s], heading frame) from the hand forces
+        (2, 3) [N] world, low-passed over ``admittance_tau`` (one filter step per call: call once per control
+        period): Δv = F_xy / b, Δω = τ_z / b_yaw, each within ``admittance_max``; zero when b ≤ 0."""
+        cfg = self.cfg
+        a = 1.0 - np.exp(-self.dt / cfg.admittance_tau)
+        f_filt = self.hand_forces_filtered
+        f_filt += a * (hand_forces - f_filt)
+        if cfg.admittance_damping <= 0:
+            return np.zeros(3)
+        yaw = s.base[2]
+        c, si = np.cos(yaw), np.sin(yaw)
+        f = f_filt.sum(axis=0)
+        r = s.wrists[:, :2] - s.base[:2]
+        tau = float(np.sum(r[:, 0] * f_filt[:, 1] - r[:, 1] * f_filt[:, 0]))
+        d = np.array([(c * f[0] + si * f[1]) / cfg.admittance_damping,
+                      (-si * f[0] + c * f[1]) / cfg.admittance_damping,
+                      tau / cfg.admittance_yaw_damping if cfg.admittance_yaw_damping > 0 else 0.0])
+        lim = np.asarray(cfg.admittance_max)
+        return np.clip(d, -lim, lim)
 
     # ------------------------------------------------------------------ the tick
     def wrist_world(self, dp: np.ndarray, base=None) -> np.ndarray:
@@ -253,36 +299,6 @@ class G1WholeBodyController:
         out[:, :2] = b[:2] + local[:, :2] @ rot2(b[2]).T
         return out
 
-    def _set_targets(self, u, du, ref):
-        for t, f in zip(self.foot_tasks, ref.feet):
-            cy, sy = math.cos(f.yaw), math.sin(f.yaw)
-            t.set_target(np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]]), f.pos)
-            t.feedforward[:3] = f.vel
-        if ref.com_xy is not None:
-            self.com_xy_task.target[:] = ref.com_xy
-            self.com_xy_task.weight[:] = self.cfg.w_com_xy
-        else:
-            self.com_xy_task.weight[:] = 0.0
-        self.base_task.target[:] = ref.base
-        self.base_task.target[:2] += self.balance_offset
-        self.base_task.feedforward[:3] = ref.base_vel
-        self.com_task.target = u[C.HCOM]
-        self.com_task.feedforward[0] = du[C.HCOM]
-        self.pitch_task.target = u[C.PITCH]
-        self.pitch_task.feedforward[0] = du[C.PITCH]
-        Rb = rot2(ref.base[2])
-        local = self.wrist_base + u[5:11].reshape(2, 3)
-        targets = local.copy()
-        r = local[:, :2] @ Rb.T  # hand relative to the base, world axes
-        targets[:, :2] = ref.base[:2] + r
-        # d/dt of base + R(yaw) local: base velocity + ω × r + R(yaw) d(local)/dt
-        dloc = du[5:11].reshape(2, 3)
-        ff = dloc.copy()
-        ff[:, :2] = ref.base_vel[:2] + ref.base_vel[2] * r[:, ::-1] * (-1.0, 1.0) + dloc[:, :2] @ Rb.T
-        left, right = self.wrist_tasks
-        left.target[:], right.target[:] = targets
-        left.feedforward[:], right.feedforward[:] = ff
-
     def _solve_tick(self, dt, advance=True):
         if advance:
             u = self.shaper.step(dt)
@@ -290,7 +306,10 @@ class G1WholeBodyController:
         else:
             u = self.shaper.value
             ref = self.loco.ref()
-        self._set_targets(u, self.shaper.velocity if advance else np.zeros(C.DIM), ref)
+        r = TickReference.build(u, self.shaper.velocity if advance else np.zeros(C.DIM), ref, self.wrist_base,
+                                self.balance_offset)
+        for t in self.tasks:
+            t.follow(r)
         self.kin.update(self.q_ref)
         self.problem = build_qp(self.tasks, self.limits, self.kin, dt, self.cfg.damping, self.problem)
         try:

@@ -1,4 +1,6 @@
-"""The G1 in PyBullet, driven by the whole-body controller.
+"""The G1 in PyBullet, driven by the whole-body controller: this module only moves data between PyBullet and
+the controller (control/wbc.py ``G1WholeBodyController.control`` owns the control tick: measure → balance
+regulation → admittance → QP → joint targets).
 
 Base: a JOINT_FIXED constraint between the pelvis and the world whose target is moved to q_ref's pelvis
 pose every WBC tick with a bounded force (`WBCConfig.base_max_force`), so object and partner forces
@@ -102,32 +104,11 @@ class G1Robot:
         self._apply(q, np.zeros(self.ctrl.model.nv))
         self._hand_forces[:] = 0.0
         self._t_acc = 0.0
-        self._last_balance = None
-        self._u = None
-        self._f_filt = np.zeros((2, 3))
 
     def set_command(self, u: np.ndarray) -> None:
-        """u (11,) physical command (control/command.py), saturated to `command_limits()`."""
-        self._u = np.array(u, float)
+        """u (11,) physical command (control/command.py), saturated to `command_limits()`; the controller adds
+        its admittance to it every control period (``G1WholeBodyController.control``)."""
         self.ctrl.set_command(u)
-
-    def _admittance(self, s) -> np.ndarray:
-        """(3,) base-velocity correction in the heading frame from the low-passed hand forces (WBCConfig)."""
-        cfg = self.cfg
-        a = 1.0 - np.exp(-self.ctrl.dt / cfg.admittance_tau)
-        self._f_filt += a * (self._hand_forces - self._f_filt)
-        if cfg.admittance_damping <= 0:
-            return np.zeros(3)
-        yaw = s.base[2]
-        c, si = np.cos(yaw), np.sin(yaw)
-        f = self._f_filt.sum(axis=0)
-        r = s.wrists[:, :2] - s.base[:2]
-        tau = float(np.sum(r[:, 0] * self._f_filt[:, 1] - r[:, 1] * self._f_filt[:, 0]))
-        d = np.array([(c * f[0] + si * f[1]) / cfg.admittance_damping,
-                      (-si * f[0] + c * f[1]) / cfg.admittance_damping,
-                      tau / cfg.admittance_yaw_damping if cfg.admittance_yaw_damping > 0 else 0.0])
-        lim = np.asarray(cfg.admittance_max)
-        return np.clip(d, -lim, lim)
 
     def nominal_posture(self) -> tuple[float, float]:
         """(H_com [m], torso pitch [rad]) of the reset stance."""
@@ -142,26 +123,17 @@ class G1Robot:
         self._hand_forces[:] = forces
 
     def pre_step(self, dt: float) -> bool:
-        """Call before every physics step of dt [s]; runs the WBC when one of its periods has elapsed.
-        Returns whether it did."""
+        """Call before every physics step of dt [s]; when one of the WBC's periods has elapsed, reads the
+        measured configuration, runs the controller's control period on it and the hand forces
+        (``G1WholeBodyController.control``: the whole control tick) and writes its q_ref to the motors and
+        the base constraint. Returns whether it did."""
         self._t_acc += dt
         T = self.ctrl.dt
         if self._t_acc + 1e-9 < T:
             return False
         n = int((self._t_acc + 1e-9) // T)  # > 1 only when the WBC runs faster than the physics
         self._t_acc -= n * T
-        q_meas = self.measured_q()
-        s = self.ctrl.measure(q_meas)
-        self.ctrl.pull_back(q_meas[:2], float(s.base[2]))
-        self.ctrl.monitor.update(self.ctrl.balance_margin(s, self._hand_forces), n * T)
-        self.ctrl.regulate_balance(s, self._hand_forces, n * T)
-        if self._u is not None:
-            u = self._u.copy()
-            u[:3] += self._admittance(s)
-            self.ctrl.set_command(u)
-        for _ in range(n):
-            q = self.ctrl.tick()
-        self._apply(q, self.ctrl.v_ref)
+        self._apply(*self.ctrl.control(self.measured_q(), self._hand_forces, n))
         return True
 
     def state(self) -> G1State:
