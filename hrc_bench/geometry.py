@@ -33,3 +33,12 @@ def closest_on_path(path: np.ndarray, p: np.ndarray) -> tuple[int, float, float]
     d = np.sqrt((e * e).sum(axis=1))
     i = int(np.argmin(d))
     return i, float(t[i]), float(d[i])
+
+
+def path_offset(path: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """From ``p`` (2,) to its closest point on polyline ``path`` (N ≥ 2, 2): (offset (2,) [m], the path's unit
+    direction there (2,)), world axes."""
+    path = np.asarray(path, dtype=np.float64)
+    i, frac, _ = closest_on_path(path, p)
+    seg = path[i + 1] - path[i]
+    return path[i] + frac * seg - p, seg / max(float(np.linalg.norm(seg)), 1e-9)

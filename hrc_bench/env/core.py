@@ -17,9 +17,9 @@ from hrc_bench.env.config import EnvConfig
 from hrc_bench.env.lifecycle import Lifecycle
 from hrc_bench.env.sensing import Sensing
 from hrc_bench.env.timing import timed
-from hrc_bench.errors import ActionError
-from hrc_bench.geometry import closest_on_path
+from hrc_bench.geometry import path_offset
 from hrc_bench.humans.base import PartnerContext, make_partner
+from hrc_bench.humans.side import HumanSide
 from hrc_bench.scenario import load_scenario
 from hrc_bench.task import action as A, observation as O
 from hrc_bench.task.nominal import nominal_command
@@ -33,7 +33,8 @@ class HRCCore:
     """One scenario's episodes. ``step`` takes actions for both agents (a ∈ [-1, 1]^11 each).
 
     Pieces (public, each documented in its module): ``world``, ``sensing``, ``task`` (which also keeps the
-    episode's ``t`` [s] and ``steps``), ``cognition``, ``partner``, ``life`` (env/lifecycle.py: ``reset()``
+    episode's ``t`` [s] and ``steps``), ``cognition``, ``partner`` (the partner model) and ``human``
+    (humans/side.py: the partner model or a learner acting through the human body), ``life`` (env/lifecycle.py: ``reset()``
     starts an episode; ``step()`` before it raises ``ResetNeededError``, after it ended ``EpisodeOverError``;
     after ``close()`` every call but ``close()`` raises ``EnvClosedError``); ``spec`` (the ScenarioSpec; a
     replacement takes effect at the next ``reset()``), ``cfg`` (EnvConfig) and ``timers`` (None, or a
@@ -87,21 +88,7 @@ class HRCCore:
         assert all(a in AGENTS and v.shape == (C.DIM,) for a, v in actions.items()), \
             "HRCCore.step takes actions validated by hrc_bench.task.action.validate_actions"
         world, task, acts = self.world, self.task, dict(actions)
-        if human_yield is not None:
-            if "human" not in acts:
-                raise ActionError("human_yield is given with the human's action only; the partner model sets "
-                                  "its own when it drives the human")
-            if not 0.0 <= human_yield <= 1.0:
-                raise ActionError(f"human_yield must be in [0, 1], got {human_yield!r}")
-            world.body("human").yield_gain = float(human_yield)
-        self._grip = None
-        if human_grip is not None:
-            if "human" not in acts:
-                raise ActionError("human_grip is given with the human's action only; the partner model asks for "
-                                  "its own when it drives the human")
-            if not isinstance(human_grip, (bool, np.bool_)):
-                raise ActionError(f"human_grip must be True, False or None, got {human_grip!r}")
-            self._set_grip(human_grip)
+        self.human.override(acts, world.body("human"), human_yield, human_grip)
         obj = world.obj.state()
         if not world.finite(obj):
             self._keep(acts)
@@ -146,7 +133,7 @@ class HRCCore:
 
     def _take_task(self, scenario_id: str, human: str, human_params: dict | None, partner_id: str | None) -> None:
         spec, partner = load_scenario(scenario_id), make_partner(human, human_params)   # both may raise: before any change
-        self.spec, self.scenario_id, self.partner = spec, scenario_id, partner
+        self.spec, self.scenario_id, self.partner, self.human = spec, scenario_id, partner, HumanSide(partner)
         self.partner_name, self.partner_id = human, partner_id or f"{human}-default"
 
     def nominal(self, agent: str, obj=None) -> np.ndarray:
@@ -161,24 +148,12 @@ class HRCCore:
         squeeze = internal_force(f["g1"], f["human"], grasp_axis(self.task.spec, self._snap.obj.yaw))
         ctx = PartnerContext(self.task.t, self.world.dt_policy, u_base, np.asarray(self.cfg.action.scale),
                              f["human"].copy(), self._snap.states["human"].yaw, squeeze)
-        a = A.validate(self.partner.act(self._obs["human"], ctx), "human (partner model)")
-        # how much the body yields to the pull this step (humans/base.py; 1 unless the model says otherwise)
-        self.world.body("human").yield_gain = float(np.clip(getattr(self.partner, "yield_gain", 1.0), 0.0, 1.0))
-        grip = getattr(self.partner, "grip", None)   # let go (False) or grip again (True); None: as is
-        if grip is not None:
-            self._set_grip(grip)
-        return a
-
-    def _set_grip(self, hold) -> None:
-        """The human lets go (False) or grips again (True) now; kept for :meth:`applied_actions`."""
-        self._grip = bool(hold)
-        self.world.body("human").set_grip(self._grip)
+        return self.human.act(self._obs["human"], ctx, self.world.body("human"))
 
     def _keep(self, acts: dict) -> None:
         """Keep this step's inputs for :meth:`applied_actions` (a missing action as zeros)."""
-        self._applied = {a: np.array(acts.get(a, np.zeros(C.DIM)), dtype=np.float64) for a in AGENTS}
-        self._applied["human_yield"] = float(self.world.body("human").yield_gain)
-        self._applied["human_grip"] = self._grip
+        self._applied = {**{a: np.array(acts.get(a, np.zeros(C.DIM)), dtype=np.float64) for a in AGENTS},
+                         "human_yield": float(self.world.body("human").yield_gain), "human_grip": self.human.grip}
 
     def _observe(self, snap) -> dict[str, np.ndarray]:
         anchors = self.cognition.next_anchors(snap.obj.pose2d, O.N_ANCHORS)[:, :2]
@@ -209,18 +184,11 @@ class HRCCore:
         obj = self.world.obj.state()
         if not self.world.finite(obj):
             return None
-        intent = getattr(self.partner, "intent", None)
-        t = self.task.t
-        path = np.asarray(self.cognition.path, dtype=np.float64)
-        i, frac, _ = closest_on_path(path, obj.pos[:2])
-        seg = path[i + 1] - path[i]
-        closest = path[i] + frac * seg
-        tangent = seg / max(float(np.linalg.norm(seg)), 1e-9)
+        intent, t = getattr(self.partner, "intent", None), self.task.t
+        error, tangent = path_offset(self.cognition.path, obj.pos[:2])
         R = O.heading_rotation(self._snap.states["g1"].yaw)
-        return {"t": t, "g1_nominal": self.nominal("g1", obj),
-                "partner_intent": intent(t) if intent is not None else None,
-                "path_error": R @ (closest - obj.pos[:2]), "path_tangent": R @ tangent,
-                "object_kind": self.task.spec.object.kind}
+        return {"t": t, "g1_nominal": self.nominal("g1", obj), "partner_intent": intent(t) if intent else None,
+                "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": self.task.spec.object.kind}
 
     def applied_actions(self) -> dict:
         """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's
@@ -237,9 +205,7 @@ class HRCCore:
         """Base poses now: ``{"object" | "g1" | "human": (x, y, z [m], qx, qy, qz, qw)}``, world frame, PyBullet's
         floats unrounded (a replay compares them bit for bit)."""
         self.life.require_reset("poses()")
-        import pybullet as p
-        return {name: tuple(float(v) for part in p.getBasePositionAndOrientation(b, physicsClientId=self.world.client)
-                            for v in part) for name, b in self.world.bodies().items()}
+        return self.world.poses()
 
     def state(self) -> np.ndarray:
         """Global state (420,) float32 for centralised critics: the G1's then the human's last observation."""

@@ -86,6 +86,25 @@ def validate_actions(actions, agents: Sequence[str]) -> dict[str, np.ndarray]:
     return {a: validate(actions[a], a) for a in agents}
 
 
+def validate_human_overrides(acts: Mapping, human_yield, human_grip) -> tuple[float | None, bool | None]:
+    """The step's overrides of a learner-driven human body (``HRCCore.step``), read once: ``human_yield`` (its
+    yield gain, a number in [0, 1]) and ``human_grip`` (let go / grip again, a bool), each None or given with
+    the human's action in ``acts`` only. Returns (float | None, bool | None); :class:`ActionError` otherwise."""
+    for name, v in (("human_yield", human_yield), ("human_grip", human_grip)):
+        if v is not None and "human" not in acts:
+            raise ActionError(f"{name} is given with the human's action only; the partner model sets its own "
+                              f"when it drives the human")
+    if human_yield is not None:
+        if not 0.0 <= human_yield <= 1.0:
+            raise ActionError(f"human_yield must be in [0, 1], got {human_yield!r}")
+        human_yield = float(human_yield)
+    if human_grip is not None:
+        if not isinstance(human_grip, (bool, np.bool_)):
+            raise ActionError(f"human_grip must be True, False or None, got {human_grip!r}")
+        human_grip = bool(human_grip)
+    return human_yield, human_grip
+
+
 def to_command(u_base: np.ndarray, a: np.ndarray, cfg: ActionConfig) -> np.ndarray:
     """u = u_base + M·a (physical units, control/command.py)."""
     return u_base + np.asarray(cfg.scale) * a

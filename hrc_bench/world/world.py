@@ -161,6 +161,13 @@ class World:
         """PyBullet body ids: ``{"object", "g1", "human"}`` (the walls: ``scene.walls``)."""
         return {"object": self.obj.body, "g1": self.g1.body_id, "human": self.human.body}
 
+    def poses(self) -> dict[str, tuple[float, ...]]:
+        """Base poses now: ``{"object" | "g1" | "human": (x, y, z [m], qx, qy, qz, qw)}``, world frame, PyBullet's
+        floats unrounded (a replay compares them bit for bit)."""
+        c = self.client
+        return {name: tuple(float(v) for part in p.getBasePositionAndOrientation(b, physicsClientId=c) for v in part)
+                for name, b in self.bodies().items()}
+
     def body(self, agent: str):
         """The G1Robot (``"g1"``) or the HumanBody (``"human"``)."""
         return self.g1 if agent == "g1" else self.human

@@ -59,3 +59,20 @@ def test_human_yield_is_checked():
             env.step({"g1": np.zeros(11), "human": np.zeros(11)}, human_yield=float("nan"))
     finally:
         env.close()
+
+
+def test_a_wrong_override_applies_nothing():
+    """human_yield and human_grip are read together: a wrong grip leaves the yield as it was (and the step
+    can be taken again)."""
+    env = hrc_bench.parallel_env(SID, learners=("g1", "human"))
+    try:
+        env.reset(seed=0)
+        body = env.core.world.body("human")
+        both = {"g1": np.zeros(11), "human": np.zeros(11)}
+        with pytest.raises(ActionError, match="human_grip must be True, False or None"):
+            env.step(both, human_yield=0.25, human_grip="yes")
+        assert body.yield_gain == 1.0 and body.holds
+        env.step(both, human_yield=0.25, human_grip=False)
+        assert body.yield_gain == 0.25 and env.applied_actions()["human_grip"] is False
+    finally:
+        env.close()
