@@ -34,14 +34,17 @@ import numpy as np
 from hrc_bench.evaluation.behaviour import cpu_model  # one definition: records and bench name the CPU alike
 from hrc_bench.world.quiet import quiet_stdout
 
-ALL_SCENARIOS = tuple(f"HRC-S{c}{k}-v0" for c in (1, 2, 3) for k in (1, 2, 3))
+def all_scenarios() -> tuple[str, ...]:
+    """Every registered scenario id (hrc_bench.plugins, group ``scenarios``)."""
+    from hrc_bench import plugins
+    return tuple(plugins.names("scenarios"))
 
 
 @dataclass
 class BenchConfig:
     """Sizes of each measurement (defaults: the full run, a few minutes on 2 cores)."""
 
-    scenarios: tuple[str, ...] = ALL_SCENARIOS  #: scenarios of the floor / env-cost sections
+    scenarios: tuple[str, ...] = field(default_factory=all_scenarios)  #: scenarios of the floor / env-cost sections
     raw_steps: int = 1200                   #: raw physics steps per scenario (floor)
     env_steps: int = 8                      #: timed policy steps per scenario (episodes that end are reset, untimed)
     warmup_steps: int = 1                   #: untimed policy steps after each reset
@@ -52,7 +55,7 @@ class BenchConfig:
     train_envs: int = 2                     #: sub-envs of the training rollout
     train_rollout_steps: int = 8            #: vector steps collected per worker count
     memory_scenario: str = "HRC-S33-v0"     #: scenario of the memory child
-    resets: int = 100                       #: resets in the memory child (the issue's figure is 1000)
+    resets: int = 1000                      #: resets in the memory child (growth measured over them, not extrapolated)
     workers: tuple[int, ...] = (1, 2)       #: worker counts of the evaluation / training sections
     profile: str = "eval"                   #: fidelity profile measured (env/config.py PROFILES); "train" also
     #: measures "eval" in the same run, for the ratio
@@ -83,14 +86,18 @@ class Target:
 
 
 TARGETS = (
-    Target("env.min_real_time_factor", "real-time factor, one core (worst scenario)", ">=", 20.0, "×"),
+    Target("env.min_real_time_factor", "real-time factor, one core (worst scenario)", ">=", 15.0, "×"),
     Target("env.max_ratio_env_to_raw", "env cost ÷ raw physics (worst scenario)", "<=", 1.5, "×"),
-    Target("controller.qp_build_plus_solve.median_us", "QP build + solve, median", "<=", 150.0, "µs"),
-    Target("controller.qp_build_plus_solve.p99_us", "QP build + solve, p99", "<=", 500.0, "µs"),
+    Target("env.max_wbc_tick_median_us", "in-env WBC tick, median (worst scenario)", "<=", 150.0, "µs"),
+    Target("controller.qp_build_plus_solve.median_us", "QP build + solve, median", "<=", 100.0, "µs"),
+    Target("controller.qp_build_plus_solve.p99_us", "QP build + solve, p99", "<=", 300.0, "µs"),
+    Target("evaluation.episodes_per_min_max_workers", "evaluation, episodes/min on the most workers (2)", ">=",
+           40.0, "/min"),
     Target("evaluation.scaling", "evaluation scaling, 2 workers ÷ 1 (episodes/min)", ">=", 1.7, "×"),
     Target("env.max_reset_ms", "reset, median per scenario (worst scenario)", "<=", 50.0, "ms"),
     Target("memory.peak_mb", "peak RSS of one env instance", "<=", 400.0, "MB"),
-    Target("memory.growth_mb_per_1000_resets", "RSS growth, extrapolated to 1000 resets", "<=", 10.0, "MB"),
+    Target("memory.growth_mb_per_1000_resets", "RSS growth per 1000 resets (slope over `resets`)", "<=", 10.0,
+           "MB"),
     Target("env.min_policy_steps_per_s_amortized", "train profile: policy steps/s, one core, resets amortized "
            "(worst scenario)", ">=", 60.0, "steps/s", profile="train"),
 )
@@ -144,45 +151,27 @@ def peak_rss_mb() -> float:
 def bench_controller(ticks: int, seed: int = 0) -> dict:
     """Model-only controller timing: random 2 Hz commands (uniform in the command bounds); QP build, OSQP
     solve and the whole tick (shaper, gait, QP, integrate). Shared with ``benchmarks/bench_wbc.py``."""
-    import hrc_bench.control.wbc as wbc_mod
     from hrc_bench.control.wbc import G1WholeBodyController, WBCConfig
+    from hrc_bench.env.timing import StepTimers
 
     c = G1WholeBodyController(WBCConfig())
     c.reset()
-    t_build, t_solve, t_tick, iters = [], [], [], []
-    build = wbc_mod.build_qp
-    solve = c.solver.solve
-
-    def timed_build(*a, **k):
+    c.timers = timers = StepTimers(keep=("qp_build", "qp_solve"))   # the controller's own timing hook
+    t_build, t_solve = timers.durations["qp_build"], timers.durations["qp_solve"]
+    t_tick, iters = [], []
+    lo, hi = c.command_limits()
+    rng = np.random.default_rng(seed)
+    per_cmd = int(round(c.cfg.wbc_rate / 2))
+    for _ in range(min(200, ticks)):  # warm-up
+        c.tick()
+    t_build.clear(), t_solve.clear()
+    for k in range(ticks):
+        if k % per_cmd == 0:
+            c.set_command(rng.uniform(lo, hi))
         t = time.perf_counter()
-        out = build(*a, **k)
-        t_build.append(time.perf_counter() - t)
-        return out
-
-    def timed_solve(prob):
-        t = time.perf_counter()
-        x = solve(prob)
-        t_solve.append(time.perf_counter() - t)
+        c.tick()
+        t_tick.append(time.perf_counter() - t)
         iters.append(c.solver.last_iter)
-        return x
-
-    wbc_mod.build_qp = timed_build
-    c.solver.solve = timed_solve
-    try:
-        lo, hi = c.command_limits()
-        rng = np.random.default_rng(seed)
-        per_cmd = int(round(c.cfg.wbc_rate / 2))
-        for _ in range(min(200, ticks)):  # warm-up
-            c.tick()
-        t_build.clear(), t_solve.clear(), iters.clear()
-        for k in range(ticks):
-            if k % per_cmd == 0:
-                c.set_command(rng.uniform(lo, hi))
-            t = time.perf_counter()
-            c.tick()
-            t_tick.append(time.perf_counter() - t)
-    finally:
-        wbc_mod.build_qp = build
     qp = np.asarray(t_build) + np.asarray(t_solve)
     return {"build_qp": timing_stats(t_build), "osqp_solve": timing_stats(t_solve),
             "qp_build_plus_solve": timing_stats(qp), "controller_tick": timing_stats(t_tick),
@@ -457,6 +446,8 @@ def run(cfg: BenchConfig, log=print) -> dict:
                "min_policy_steps_per_s_amortized": min(v["policy_steps_per_s_amortized"] for v in per.values()),
                "max_ratio_env_to_raw": max(v["ratio_env_to_raw"] for v in per.values()),
                "max_reset_ms": max(v["reset_ms"] for v in per.values()),
+               "max_wbc_tick_median_us": max(v["wbc_tick_in_env"]["median_us"] for v in per.values()
+                                             if v["wbc_tick_in_env"]),
                "median_ratio_env_to_raw": float(np.median([v["ratio_env_to_raw"] for v in per.values()]))}
         res["env" if profile == cfg.profile else "env_eval"] = env
     if cfg.profile != "eval":     # the profile's speed-up over eval, per scenario, measured in this run
@@ -467,6 +458,7 @@ def run(cfg: BenchConfig, log=print) -> dict:
     ev = {str(w): bench_evaluation(cfg, w) for w in cfg.workers}
     lo, hi = str(min(cfg.workers)), str(max(cfg.workers))
     res["evaluation"] = {"by_workers": ev, "scaling": ev[hi]["episodes_per_min"] / ev[lo]["episodes_per_min"],
+                         "episodes_per_min_max_workers": ev[hi]["episodes_per_min"],
                          "scaling_steps": (ev[hi]["env_steps_per_s"] / ev[lo]["env_steps_per_s"]
                                            if ev[lo]["env_steps_per_s"] > 0 else 0.0)}
     log("training throughput …")

@@ -11,6 +11,7 @@ constraint, the 29 joints through position motors. All numbers are documented in
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -125,6 +126,9 @@ class G1WholeBodyController:
         self.dt = 1.0 / cfg.wbc_rate
         self.q_nominal = np.concatenate([[0, 0, 0.8, 0, 0, 0, 1], nominal_joints(m)])
         self.qp_failures = 0
+        #: None, or an object with ``add(section, seconds)`` (env/timing.py ``Timers``) that each tick reports
+        #: its "qp_build" and "qp_solve" wall time [s] to (``hrc-bench bench``)
+        self.timers = None
         self._hull_cache = None
         self._origin_q = None  # origin_stance()
         self.q_ref = self.q_nominal.copy()
@@ -311,7 +315,10 @@ class G1WholeBodyController:
         for t in self.tasks:
             t.follow(r)
         self.kin.update(self.q_ref)
+        tm = self.timers
+        t0 = time.perf_counter() if tm is not None else 0.0
         self.problem = build_qp(self.tasks, self.limits, self.kin, dt, self.cfg.damping, self.problem)
+        t1 = time.perf_counter() if tm is not None else 0.0
         try:
             v = self.solver.solve(self.problem)
         except SolverFailure:
@@ -320,6 +327,10 @@ class G1WholeBodyController:
             self.v_ref[:] = 0.0
             self.loco.v_body[:] = 0.0
             return self.q_ref
+        finally:
+            if tm is not None:
+                tm.add("qp_build", t1 - t0)
+                tm.add("qp_solve", time.perf_counter() - t1)
         self.v_ref[:] = v
         self.q_ref = pin.integrate(self.model, self.q_ref, v * dt)
         return self.q_ref
