@@ -179,7 +179,10 @@ class HRCCore:
         the human unless a learner does) or None; ``path_error`` (2,) [m]: from the object's CoM to its closest
         point on the anchor path, and ``path_tangent`` (2,): the path's unit direction there, both in the G1's
         heading frame (x along its heading, y to its left); ``object_kind``: the scenario object's kind
-        ("cart" is pushed on its wheels, the others are carried)."""
+        ("cart" is pushed on its wheels, the others are carried); ``internal_force`` [N]: how hard the two
+        pushed (> 0) or pulled (< 0) against each other through the object over the last policy period
+        (task/team.py ``internal_force``, what a partner's ``tolerance_n`` is judged on; 0 after reset) and
+        ``grasp_axis`` (2,): the unit line from the G1's grasp to the human's it lies along, G1 heading frame."""
         self.life.require_reset("privileged_state()")
         obj = self.world.obj.state()
         if not self.world.finite(obj):
@@ -187,8 +190,10 @@ class HRCCore:
         intent, t = getattr(self.partner, "intent", None), self.task.t
         error, tangent = path_offset(self.cognition.path, obj.pos[:2])
         R = O.heading_rotation(self._snap.states["g1"].yaw)
+        f, axis = self._readings.hand_force, grasp_axis(self.task.spec, obj.yaw)
         return {"t": t, "g1_nominal": self.nominal("g1", obj), "partner_intent": intent(t) if intent else None,
-                "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": self.task.spec.object.kind}
+                "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": self.task.spec.object.kind,
+                "internal_force": internal_force(f["g1"], f["human"], axis), "grasp_axis": R @ axis}
 
     def applied_actions(self) -> dict:
         """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's

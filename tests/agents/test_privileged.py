@@ -80,8 +80,12 @@ def test_evaluation_hands_it_the_real_envs_privileged_state():
         assert np.linalg.norm(st["path_tangent"]) == pytest.approx(1.0)
         assert np.linalg.norm(st["path_error"]) < 0.15                        # it starts near the path
         assert st["object_kind"] == "box"                                      # S21 carries a table
+        assert st["internal_force"] == 0.0                                     # nothing felt before a step
+        assert np.linalg.norm(st["grasp_axis"]) == pytest.approx(1.0)
         env.step({"g1": np.zeros(11, np.float32)})
-        assert env.privileged_state()["partner_intent"] > 0.0
+        st = env.privileged_state()
+        assert st["partner_intent"] > 0.0
+        assert st["internal_force"] != 0.0 and np.isfinite(st["internal_force"])
     finally:
         env.close()
     follower = hrc_bench.parallel_env("HRC-S21-v0", human="follower", learners=("g1",))
@@ -106,3 +110,4 @@ def test_it_leads_a_damped_follower_firmly_only_when_pushing_a_cart():
         agent.observe_privileged(st)
         a = agent.act(obs())["g1"]
         assert (u[0] + M[0] * a[0]) / u[0] == pytest.approx(share, rel=1e-5), (damping, kind)
+
