@@ -38,7 +38,7 @@ M = np.asarray(ActionConfig().scale, dtype=np.float64)
 class PrivilegedReference:
     """Agent factory and agent in one (no weights): ``PrivilegedReference(checkpoint=None, **gains)``."""
 
-    id = "privileged-v1"
+    id = "privileged-v2"
     controls = ("g1",)
     learned = False
     privileged = True          #: evaluation calls observe_partner / observe_privileged (hrc_bench/agent.py)
@@ -46,17 +46,23 @@ class PrivilegedReference:
 
     def __init__(self, checkpoint: str | None = None, kp: float = 1.0, ki: float = 0.5, i_max: float = 0.4,
                  v_max: float = 0.2, dt: float = 0.5, match: float = 1.0, b_ref: float = 30.0,
-                 lead_max: float = 1.8):
+                 lead_max: float = 1.8, gentle: float = 0.7, v_min: float = 0.08, accel_share: float = 0.2,
+                 force_gain: float = 0.01):
         self.kp, self.ki, self.i_max, self.v_max = float(kp), float(ki), float(i_max), float(v_max)
         self.dt, self.match, self.b_ref, self.lead_max = float(dt), float(match), float(b_ref), float(lead_max)
+        self.gentle, self.v_min, self.accel_share = float(gentle), float(v_min), float(accel_share)
+        self.force_gain = float(force_gain)
         self.config = {"kp_1_s": self.kp, "ki_1_s2": self.ki, "i_max_m_s": self.i_max, "v_max_m_s": self.v_max,
-                       "dt_s": self.dt, "match": self.match, "b_ref_n_s_m": self.b_ref, "lead_max": self.lead_max}
+                       "dt_s": self.dt, "match": self.match, "b_ref_n_s_m": self.b_ref, "lead_max": self.lead_max,
+                       "gentle": self.gentle, "v_min_m_s": self.v_min, "accel_share": self.accel_share,
+                       "force_gain_m_s2_n": self.force_gain}
+        self.speed = 0.0
         self.partner: dict = {}
         self.state: dict | None = None
         self.integral = 0.0
 
     def reset(self, seed: int) -> None:
-        self.integral, self.partner, self.state = 0.0, {}, None
+        self.integral, self.partner, self.state, self.speed = 0.0, {}, None, 0.0
 
     def observe_partner(self, partner: dict) -> None:
         """The episode's partner ``{"id", "model", "params", ...}`` (privileged information)."""
@@ -78,6 +84,35 @@ class PrivilegedReference:
             return 1.0
         return float(np.clip(float(b) / self.b_ref, 1.0, self.lead_max))
 
+    def follower_params(self) -> tuple[float, float, float] | None:
+        """(damping b [N·s/m], mass m [kg], force deadband [N]) of the partner's follower behaviour, from its
+        known parameters (a role-switch partner follows with the follower model's defaults), or None."""
+        from hrc_bench.humans.models import Follower
+        model, params = self.partner.get("model"), self.partner.get("params") or {}
+        if model not in ("follower", "role-switch"):
+            return None
+        d = Follower.Params()
+        src = params if model == "follower" else {}
+        return (float(src.get("damping", d.damping)), float(src.get("mass", d.mass)),
+                float(src.get("deadband", d.deadband)))
+
+    def gentle_share(self, share: float, speed_nom: float, internal_force: float | None) -> float:
+        """The share of the nominal planar speed ``speed_nom`` [m/s] to walk at with a follower that lets go
+        above its known ``tolerance_n`` T: the G1 regulates the internal force of the last period toward
+        ``gentle``·T, v ← v + clip(``force_gain``·(``gentle``·T − |f|)·dt, ·, ``accel_share``·T/m·dt), so it
+        never speeds up faster than a follower of mass m can follow without being pushed by more than
+        ``accel_share``·T, and slows down in proportion when the force rises; within [``v_min``, share ×
+        speed_nom]. Without a tolerance, or for another model: ``share`` unchanged."""
+        tol, fp = (self.partner.get("params") or {}).get("tolerance_n"), self.follower_params()
+        if not tol or fp is None or speed_nom <= 1e-6:
+            self.speed = share * speed_nom
+            return share
+        _, m, _ = fp
+        f = abs(float(internal_force or 0.0))
+        dv = min(self.force_gain * (self.gentle * float(tol) - f), self.accel_share * float(tol) / m) * self.dt
+        self.speed = float(np.clip(self.speed + dv, self.v_min, max(self.v_min, share * speed_nom)))
+        return self.speed / speed_nom
+
     def act(self, observations: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         a = np.zeros(11, dtype=np.float64)
         st = self.state
@@ -88,9 +123,13 @@ class PrivilegedReference:
             self.integral = float(np.clip(self.integral + e * self.dt, -self.i_max, self.i_max))
             v = float(np.clip(self.kp * e + self.ki * self.integral, -self.v_max, self.v_max)) * n
             a[:2] += v / M[:2]
+            u = np.asarray(st["g1_nominal"], float)
             f = st.get("partner_intent")
-            if f is None:                     # a partner that goes where it is pushed: lead it
-                f = self.lead_share(st.get("object_kind"))
+            if f is None:                     # a partner that goes where it is pushed: lead it, gently if it lets go
+                f = self.gentle_share(self.lead_share(st.get("object_kind")), float(np.hypot(*u[:2])),
+                                      st.get("internal_force"))
+            else:
+                self.speed = float(f) * float(np.hypot(*u[:2]))
             if self.match:
-                a[:3] += self.match * (float(f) - 1.0) * np.asarray(st["g1_nominal"], float)[:3] / M[:3]
+                a[:3] += self.match * (float(f) - 1.0) * u[:3] / M[:3]
         return {"g1": np.clip(a, -1.0, 1.0).astype(np.float32)}

@@ -111,8 +111,9 @@ class Leader(_Model):
 class Follower(_Model):
     name = "follower"
     id = "follower-v0"
-    DIFFICULTY = "damping"
-    RANGES = {"damping": R(id=(30.0, 120.0), ood=(120.0, 180.0)), "mass": R(id=(15.0, 45.0), ood=(45.0, 70.0))}
+    DIFFICULTY = "tolerance_n"
+    RANGES = {"damping": R(id=(30.0, 120.0), ood=(120.0, 180.0)), "mass": R(id=(15.0, 45.0), ood=(45.0, 70.0)),
+              "tolerance_n": R(id=(14.0, 30.0), ood=(8.0, 14.0), harder="low")}
 
     @dataclass
     class Params:
@@ -151,8 +152,9 @@ class Follower(_Model):
 class RoleSwitch(_Model):
     name = "role-switch"
     id = "role-switch-v0"
-    DIFFICULTY = "mean_switch_s"
-    RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low")}
+    DIFFICULTY = "tolerance_n"
+    RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low"),
+              "tolerance_n": R(id=(8.0, 20.0), ood=(4.0, 8.0), harder="low")}
 
     @dataclass
     class Params:
