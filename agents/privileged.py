@@ -17,9 +17,15 @@ controller it adds two residuals to the G1's command (u = u_base + M·a, ``Actio
   (humans/base.py ``PartnerModel.intent``: a leader's ramp and speed scale, a hesitant partner's pauses, a
   fatigued one's slowing). It walks at the same share: a_{vx,vy,ω} += ``match`` · (f − 1) · u_base / M, so
   the two do not pull against each other and a partner that lets go when pulled too hard
-  (``tolerance_n``) is not pulled. A partner whose pace depends on what it feels (a follower) has no intent
-  (None): then it leads, pushing a cart the more firmly the more damped the follower
-  (:meth:`lead_share`), so that a heavily damped one is still brought home within the time limit.
+  (``tolerance_n``) is not pulled. A partner whose pace depends on what it feels (a follower, a role-switch
+  partner while it follows) has no intent (None): then it leads, pushing a cart the more firmly the more
+  damped the follower (:meth:`lead_share`), so that a heavily damped one is still brought home within the
+  time limit.
+- **Leading gently** (privileged-v2) a follower that lets go (its ``tolerance_n`` T known): the G1's speed is
+  an integral on the internal force of the last period (``privileged_state()["internal_force"]``), toward
+  ``gentle``·T, speeding up by at most ``accel_share``·T/m per second (:meth:`gentle_share`): leading blindly
+  at the plan's pace, a follower of damping b is pushed by about b·v plus its mass's inertia at the start,
+  and lets go. privileged-v1 is ``PrivilegedReference`` without it (a partner with no tolerance).
 
 It reads only the privileged state (and the partner's identity), which no contestant gets; without it
 (``observe_privileged`` not called) it is robot-script. ``privileged-v0`` had a "wait for a stopped partner" rule on the measured partner velocity

@@ -111,3 +111,38 @@ def test_it_leads_a_damped_follower_firmly_only_when_pushing_a_cart():
         a = agent.act(obs())["g1"]
         assert (u[0] + M[0] * a[0]) / u[0] == pytest.approx(share, rel=1e-5), (damping, kind)
 
+
+
+def test_with_a_follower_that_lets_go_it_regulates_the_internal_force_and_speeds_up_gently():
+    """A follower with a known tolerance T: the G1 speeds up by at most accel_share·T/m per second from rest,
+    slows down when the internal force of the last period exceeds gentle·T, and never stops (v_min)."""
+    from hrc_bench_agents.privileged import M
+    u = np.zeros(11)
+    u[0] = 0.3
+    agent = PrivilegedReference(gentle=0.7, v_min=0.08, accel_share=0.2, force_gain=0.01)
+    agent.reset(0)
+    agent.observe_partner({"model": "follower", "params": {"tolerance_n": 20.0, "damping": 45.0, "mass": 40.0}})
+
+    def speed(f_int):
+        st = state(u=u, intent=None)
+        st.update(object_kind="box", internal_force=f_int)
+        agent.observe_privileged(st)
+        return u[0] + M[0] * float(agent.act(obs())["g1"][0])
+
+    v = [speed(0.0) for _ in range(4)]
+    assert v[0] == pytest.approx(0.08, rel=1e-4)                          # from rest: v_min first
+    assert v[1] - v[0] == pytest.approx(0.2 * 20.0 / 40.0 * 0.5, rel=1e-3)  # then accel-limited: 0.05 m/s
+    v.extend(speed(0.0) for _ in range(10))
+    assert v[-1] == pytest.approx(0.3, rel=1e-4)                          # up to the plan's pace, no further
+    slower = speed(24.0)                                                  # 10 N above gentle·T
+    assert slower == pytest.approx(0.3 - 0.01 * 10.0 * 0.5, rel=1e-3)
+    for _ in range(100):
+        low = speed(60.0)
+    assert low == pytest.approx(0.08, rel=1e-4)
+    other = PrivilegedReference()                                         # no tolerance: as privileged-v1
+    other.reset(0)
+    other.observe_partner({"model": "follower", "params": {"damping": 45.0}})
+    st = state(u=u, intent=None)
+    st.update(object_kind="box", internal_force=60.0)
+    other.observe_privileged(st)
+    assert not other.act(obs())["g1"].any()
