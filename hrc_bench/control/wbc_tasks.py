@@ -9,6 +9,7 @@ in ``WBCConfig.tasks``: nothing in wbc.py changes.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable
@@ -70,29 +71,18 @@ def make_tasks(names, model, cfg) -> list:
     return [WBC_TASKS[n](model, cfg) for n in names]
 
 
-class _Foot(FrameTask):
-    """A foot's 6-D pose on the locomotion reference (stance: held; swing: the step's arc)."""
+class Foot(FrameTask):
+    """A foot's 6-D pose on the locomotion reference (stance: held; swing: the step's arc); side 0 left, 1 right."""
 
-    side = 0
-
-    def __init__(self, model, cfg):
-        super().__init__(model, FEET[self.side], cfg.w_foot, cfg.gain)
+    def __init__(self, model, cfg, side: int):
+        super().__init__(model, FEET[side], cfg.w_foot, cfg.gain)
+        self.side = side
 
     def follow(self, r: TickReference) -> None:
         f = r.loco.feet[self.side]
         cy, sy = math.cos(f.yaw), math.sin(f.yaw)
         self.set_target(np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]]), f.pos)
         self.feedforward[:3] = f.vel
-
-
-@wbc_task("foot_left")
-class LeftFoot(_Foot):
-    side = 0
-
-
-@wbc_task("foot_right")
-class RightFoot(_Foot):
-    side = 1
 
 
 @wbc_task("pelvis")
@@ -148,27 +138,16 @@ class ComXY(ComPlanarTask):
             self.weight[:] = 0.0
 
 
-class _Wrist(PositionTask):
-    """A hand's position on the reference's wrist target."""
+class Wrist(PositionTask):
+    """A hand's position on the reference's wrist target; side 0 left, 1 right."""
 
-    side = 0
-
-    def __init__(self, model, cfg):
-        super().__init__(model, HANDS[self.side], cfg.w_wrist, cfg.gain)
+    def __init__(self, model, cfg, side: int):
+        super().__init__(model, HANDS[side], cfg.w_wrist, cfg.gain)
+        self.side = side
 
     def follow(self, r: TickReference) -> None:
         self.target[:] = r.wrist_targets[self.side]
         self.feedforward[:] = r.wrist_ff[self.side]
-
-
-@wbc_task("wrist_left")
-class LeftWrist(_Wrist):
-    side = 0
-
-
-@wbc_task("wrist_right")
-class RightWrist(_Wrist):
-    side = 1
 
 
 @wbc_task("posture")
@@ -181,3 +160,8 @@ class Posture(PostureTask):
 
     def follow(self, r: TickReference) -> None:
         pass
+
+
+for _side, _name in enumerate(("left", "right")):   # one task per side, registered as foot_left, wrist_right, …
+    wbc_task(f"foot_{_name}")(functools.partial(Foot, side=_side))
+    wbc_task(f"wrist_{_name}")(functools.partial(Wrist, side=_side))

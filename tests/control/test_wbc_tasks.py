@@ -12,8 +12,10 @@ from hrc_bench.errors import UnknownNameError
 
 def test_every_default_task_is_registered_and_follows_the_tick():
     c = G1WholeBodyController()
-    assert [type(t) for t in c.tasks] == [WBC_TASKS[n] for n in DEFAULT_TASKS]
+    assert set(DEFAULT_TASKS) <= set(WBC_TASKS)
+    assert list(c.task_by_name) == list(DEFAULT_TASKS) and list(c.task_by_name.values()) == c.tasks
     assert all(callable(getattr(t, "follow", None)) for t in c.tasks)
+    assert [t.side for t in c.tasks[:2]] == [0, 1] and [t.side for t in c.tasks[6:8]] == [0, 1]
 
 
 def test_an_unknown_task_name_is_a_clear_error():
