@@ -152,9 +152,8 @@ class Follower(_Model):
 class RoleSwitch(_Model):
     name = "role-switch"
     id = "role-switch-v0"
-    DIFFICULTY = "tolerance_n"
-    RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low"),
-              "tolerance_n": R(id=(8.0, 20.0), ood=(4.0, 8.0), harder="low")}
+    DIFFICULTY = "mean_switch_s"
+    RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low")}
 
     @dataclass
     class Params:
