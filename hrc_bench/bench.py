@@ -48,6 +48,7 @@ class BenchConfig:
     raw_steps: int = 1200                   #: raw physics steps per scenario (floor)
     env_steps: int = 8                      #: timed policy steps per scenario (episodes that end are reset, untimed)
     warmup_steps: int = 1                   #: untimed policy steps after each reset
+    reset_samples: int = 5                  #: resets timed per scenario (at least; episodes that end add more)
     qp_ticks: int = 3000                    #: controller ticks of random commands (QP timing)
     eval_scenarios: tuple[str, ...] = ("HRC-S11-v0", "HRC-S21-v0")  #: evaluation throughput scenarios
     eval_episodes: int = 2                  #: episodes per evaluation scenario (per worker count)
@@ -66,6 +67,7 @@ class BenchConfig:
     def quick(cls, **kw) -> "BenchConfig":
         """The smallest run that fills every field (the test suite's preset, ~20 s)."""
         base = dict(scenarios=("HRC-S11-v0",), raw_steps=240, env_steps=1, warmup_steps=0, qp_ticks=300,
+                    reset_samples=1,
                     eval_scenarios=("HRC-S11-v0",), eval_episodes=1, eval_time_limit_s=1.5,
                     train_rollout_steps=1, resets=2)
         base.update(kw)
@@ -234,6 +236,13 @@ def bench_scenario(scenario: str, cfg: BenchConfig, profile: str = "eval") -> di
                 ends[env.task.failure or "success"] = ends.get(env.task.failure or "success", 0) + 1
         if not steps:
             raise RuntimeError(f"{scenario}: every episode ended during the warm-up; use warmup_steps=0")
+        while len(reset_s) < cfg.reset_samples:   # more resets for the reset median (each after a step)
+            if not env.task.done:
+                env.step({})
+            t0 = time.perf_counter()
+            with quiet_stdout():
+                env.reset(seed=cfg.seed + len(reset_s))
+            reset_s.append(time.perf_counter() - t0)
         step_s = float(np.median(steps))
         part = {k: float(np.median([d[k] for d in parts])) for k in parts[0]}
         part["rest"] = max(0.0, step_s - sum(part.values()))
@@ -253,7 +262,7 @@ def bench_scenario(scenario: str, cfg: BenchConfig, profile: str = "eval") -> di
             "breakdown_ms": {k: v * 1e3 for k, v in part.items()},
             "in_env_physics_step_us": part["physics"] / n_sub * 1e6,
             "wbc_tick_in_env": timing_stats(wbc_ticks) if wbc_ticks else None,
-            "timed_steps": len(steps), "resets": resets, "episode_ends": ends}
+            "timed_steps": len(steps), "resets": resets, "reset_samples": len(reset_s), "episode_ends": ends}
 
 
 # -------------------------------------------------------------------------------------------- evaluation
