@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import osqp
@@ -31,6 +31,9 @@ class QPProblem:
     G: np.ndarray
     h: np.ndarray
     G_version: int = 0  #: bumped by build_qp whenever a limit returns a new G (its values may have changed)
+    #: build_qp's buffers for refilling this problem in place (stacked J and e, their per-task views, the row
+    #: gains, the limits' last G objects); nothing else reads them
+    work: dict = field(default_factory=dict, repr=False, compare=False)
 
 
 def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProblem | None = None) -> QPProblem:
@@ -44,15 +47,15 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
     nv = kin.model.nv
     stacked = [t for t in tasks if not t.diagonal]
     m = sum(t.dim for t in stacked)
-    if out is None or getattr(out, "_rows", None) != m:
+    if out is None or out.work.get("rows") != m:
         Gs, hs = zip(*(lim.constraint(kin.q, dt) for lim in limits)) if limits else ((np.zeros((0, nv)),), (np.zeros(0),))
         out = QPProblem(np.zeros((nv, nv)), np.zeros(nv), np.vstack(Gs), np.concatenate(hs))
-        out._rows = m
-        out._J = np.zeros((m, nv))
-        out._e = np.zeros(m)
+        W = out.work
+        W["rows"], W["J"], W["e"] = m, np.zeros((m, nv)), np.zeros(m)
         starts = np.cumsum([0] + [t.dim for t in stacked])
-        out._views = [(out._e[a:a + t.dim], out._J[a:a + t.dim]) for a, t in zip(starts, stacked)]
-    J, E = out._J, out._e
+        W["views"] = [(W["e"][a:a + t.dim], W["J"][a:a + t.dim]) for a, t in zip(starts, stacked)]
+    W = out.work
+    J, E = W["J"], W["e"]
     diag = np.full(nv, damping)
     c_diag = np.zeros(nv)
     for t in tasks:
@@ -60,14 +63,14 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
             e, _ = t.compute(kin)
             diag[6:] += t.weight
             c_diag[6:] += t.weight * t.residual(e, dt)
-    for t, (Ev, Jv) in zip(stacked, out._views):
+    for t, (Ev, Jv) in zip(stacked, W["views"]):
         t.compute_into(kin, Ev, Jv)
     # r = k e / dt − v_ff row by row, W the row weights
     gains = tuple(t.gain for t in stacked)
-    if gains != getattr(out, "_gains", None):
-        out._gains = gains
-        out._gain = np.repeat(gains, [t.dim for t in stacked])
-    gain = out._gain
+    if gains != W.get("gains"):
+        W["gains"] = gains
+        W["gain"] = np.repeat(gains, [t.dim for t in stacked])
+    gain = W["gain"]
     w = np.concatenate([t.weight for t in stacked])
     r = gain * E / dt - np.concatenate([t.feedforward for t in stacked])
     WJ = J * w[:, None]
@@ -80,13 +83,13 @@ def build_qp(tasks, limits, kin, dt: float, damping: float = 1e-4, out: QPProble
     for lim in limits:
         G, h = lim.constraint(kin.q, dt)
         m = len(h)
-        if G is not getattr(out, "_Gsrc", {}).get(id(lim)):
+        if G is not W.get("G_src", {}).get(id(lim)):
             out.G[row:row + m] = G
             out.G_version += 1
         Gids.append((id(lim), G))
         out.h[row:row + m] = h
         row += m
-    out._Gsrc = dict(Gids)
+    W["G_src"] = dict(Gids)
     return out
 
 
