@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hrc_bench.humans.models import Follower
 from hrc_bench.task.action import ActionConfig
 
 M = np.asarray(ActionConfig().scale, dtype=np.float64)
@@ -90,17 +91,14 @@ class PrivilegedReference:
             return 1.0
         return float(np.clip(float(b) / self.b_ref, 1.0, self.lead_max))
 
-    def follower_params(self) -> tuple[float, float, float] | None:
-        """(damping b [N·s/m], mass m [kg], force deadband [N]) of the partner's follower behaviour, from its
-        known parameters (a role-switch partner follows with the follower model's defaults), or None."""
-        from hrc_bench.humans.models import Follower
-        model, params = self.partner.get("model"), self.partner.get("params") or {}
+    def follower_mass(self) -> float | None:
+        """The mass m [kg] of the partner's follower behaviour, from its known parameters (a role-switch
+        partner follows with the follower model's default), or None for a partner that never follows."""
+        model = self.partner.get("model")
         if model not in ("follower", "role-switch"):
             return None
-        d = Follower.Params()
-        src = params if model == "follower" else {}
-        return (float(src.get("damping", d.damping)), float(src.get("mass", d.mass)),
-                float(src.get("deadband", d.deadband)))
+        params = (self.partner.get("params") or {}) if model == "follower" else {}
+        return float(params.get("mass", Follower.Params().mass))
 
     def gentle_share(self, share: float, speed_nom: float, internal_force: float | None) -> float:
         """The share of the nominal planar speed ``speed_nom`` [m/s] to walk at with a follower that lets go
@@ -109,11 +107,10 @@ class PrivilegedReference:
         never speeds up faster than a follower of mass m can follow without being pushed by more than
         ``accel_share``·T, and slows down in proportion when the force rises; within [``v_min``, share ×
         speed_nom]. Without a tolerance, or for another model: ``share`` unchanged."""
-        tol, fp = (self.partner.get("params") or {}).get("tolerance_n"), self.follower_params()
-        if not tol or fp is None or speed_nom <= 1e-6:
+        tol, m = (self.partner.get("params") or {}).get("tolerance_n"), self.follower_mass()
+        if not tol or m is None or speed_nom <= 1e-6:
             self.speed = share * speed_nom
             return share
-        _, m, _ = fp
         f = abs(float(internal_force or 0.0))
         dv = min(self.force_gain * (self.gentle * float(tol) - f), self.accel_share * float(tol) / m) * self.dt
         self.speed = float(np.clip(self.speed + dv, self.v_min, max(self.v_min, share * speed_nom)))

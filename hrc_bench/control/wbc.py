@@ -135,6 +135,8 @@ class G1WholeBodyController:
         self.v_ref = np.zeros(m.nv)
         self.balance_offset = np.zeros(2)  # pelvis x-y offset from the locomotion reference [m] (regulate_balance)
         self.hand_forces_filtered = np.zeros((2, 3))  # low-passed hand forces of the admittance [N] (control)
+        # the admittance filter's share per control period, 1 − exp(−dt/τ) (τ = 0: no filter)
+        self._filter_a = 1.0 - np.exp(-self.dt / cfg.admittance_tau) if cfg.admittance_tau > 0 else 1.0
         self._command = None  # the last set_command's u (11,), before the admittance; None since reset
         self._fids = {n: m.getFrameId(n) for n in (*FEET, *HANDS, PELVIS, TORSO)}
         self._measure_fids = [self._fids[n] for n in (*FEET, *HANDS, PELVIS, TORSO)]
@@ -278,9 +280,8 @@ class G1WholeBodyController:
         (2, 3) [N] world, low-passed over ``admittance_tau`` (one filter step per call: call once per control
         period): Δv = F_xy / b, Δω = τ_z / b_yaw, each within ``admittance_max``; zero when b ≤ 0."""
         cfg = self.cfg
-        a = 1.0 - np.exp(-self.dt / cfg.admittance_tau)
         f_filt = self.hand_forces_filtered
-        f_filt += a * (hand_forces - f_filt)
+        f_filt += self._filter_a * (hand_forces - f_filt)
         if cfg.admittance_damping <= 0:
             return np.zeros(3)
         yaw = s.base[2]

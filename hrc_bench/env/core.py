@@ -145,10 +145,15 @@ class HRCCore:
 
     def _partner_action(self, u_base: np.ndarray) -> np.ndarray:
         f = self._readings.hand_force
-        squeeze = internal_force(f["g1"], f["human"], grasp_axis(self.task.spec, self._snap.obj.yaw))
         ctx = PartnerContext(self.task.t, self.world.dt_policy, u_base, np.asarray(self.cfg.action.scale),
-                             f["human"].copy(), self._snap.states["human"].yaw, squeeze)
+                             f["human"].copy(), self._snap.states["human"].yaw,
+                             self._squeeze(grasp_axis(self.task.spec, self._snap.obj.yaw)))
         return self.human.act(self._obs["human"], ctx, self.world.body("human"))
+
+    def _squeeze(self, axis: np.ndarray) -> float:
+        """The internal force [N] of the last policy period's hand forces along grasp ``axis`` (task/team.py)."""
+        f = self._readings.hand_force
+        return internal_force(f["g1"], f["human"], axis)
 
     def _keep(self, acts: dict) -> None:
         """Keep this step's inputs for :meth:`applied_actions` (a missing action as zeros)."""
@@ -190,10 +195,10 @@ class HRCCore:
         intent, t = getattr(self.partner, "intent", None), self.task.t
         error, tangent = path_offset(self.cognition.path, obj.pos[:2])
         R = O.heading_rotation(self._snap.states["g1"].yaw)
-        f, axis = self._readings.hand_force, grasp_axis(self.task.spec, obj.yaw)
+        axis = grasp_axis(self.task.spec, obj.yaw)
         return {"t": t, "g1_nominal": self.nominal("g1", obj), "partner_intent": intent(t) if intent else None,
                 "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": self.task.spec.object.kind,
-                "internal_force": internal_force(f["g1"], f["human"], axis), "grasp_axis": R @ axis}
+                "internal_force": self._squeeze(axis), "grasp_axis": R @ axis}
 
     def applied_actions(self) -> dict:
         """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's
