@@ -92,13 +92,12 @@ class PrivilegedReference:
         return float(np.clip(float(b) / self.b_ref, 1.0, self.lead_max))
 
     def follower_mass(self) -> float | None:
-        """The mass m [kg] of the partner's follower behaviour, from its known parameters (a role-switch
-        partner follows with the follower model's default), or None for a partner that never follows."""
+        """The mass m [kg] of the partner's follower behaviour, from its known parameters (the follower
+        model's default where they do not say), or None for a partner that never follows."""
         model = self.partner.get("model")
         if model not in ("follower", "role-switch"):
             return None
-        params = (self.partner.get("params") or {}) if model == "follower" else {}
-        return float(params.get("mass", Follower.Params().mass))
+        return float((self.partner.get("params") or {}).get("mass", Follower.Params().mass))
 
     def gentle_share(self, share: float, speed_nom: float, internal_force: float | None) -> float:
         """The share of the nominal planar speed ``speed_nom`` [m/s] to walk at with a follower that lets go

@@ -100,6 +100,10 @@ class ForceTolerance:
     def reset(self) -> None:
         self.over_s, self.let_go = 0.0, False
 
+    def restart(self) -> None:
+        """Start counting the time over the limit again (a person that stopped resisting for a while)."""
+        self.over_s = 0.0
+
     def feel(self, ctx: PartnerContext) -> bool | None:
         """Count this policy period; None while it holds on (the grip stays as it is), False once it lets go."""
         if self.limit_n is None or self.let_go:

@@ -7,7 +7,7 @@ in their own way. Parameters are dataclass fields with units; ``params`` is what
 |---------------|---------------------------------------------------------------------------------------------|
 | leader-v0     | follows the plan at ``speed_scale`` × the nominal speed, ramped by a minimum-jerk profile over ``ramp_s`` |
 | follower-v0   | admittance: m·v̇ + b·v = F (heading frame), τ-damped turning; moves only with the force it feels |
-| role-switch-v0| leader ↔ follower at exponentially distributed times (mean ``mean_switch_s``), Fig. 1b   |
+| role-switch-v0| leader ↔ follower at exponentially distributed times (mean ``mean_switch_s``), Fig. 1b; it follows as follower-v0 with its ``mass`` and ``damping``, and lets go (``tolerance_n``) only while it follows |
 | hesitant-v0   | a leader that stops for ``stop_s`` after every ``go_s`` (both drawn uniformly per pause)      |
 | noisy-v0      | a leader with Gaussian velocity noise and random wrist tremor                               |
 | drifter-v0    | a leader preferring a line ``offset_m`` to the side and turning ``yaw_lead`` early           |
@@ -15,7 +15,7 @@ in their own way. Parameters are dataclass fields with units; ``params`` is what
 
 Every model but drifter also takes ``tolerance_n`` [N] and ``patience_s`` [s]: pushed or pulled harder than
 that for that long, it lets go (humans/base.py ``ForceTolerance``; default None: never, the v1 behaviour).
-Protocol v2 does not draw it yet (docs/PARTNERS.md, "Letting go": not yet shown avoidable by a reference).
+Protocol v2 draws it for every model but noisy, whose squeeze no reference was shown to avoid (docs/PARTNERS.md).
 """
 from __future__ import annotations
 
@@ -152,19 +152,23 @@ class Follower(_Model):
 class RoleSwitch(_Model):
     name = "role-switch"
     id = "role-switch-v0"
-    DIFFICULTY = "mean_switch_s"
-    RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low")}
+    DIFFICULTY = "tolerance_n"
+    RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low"),
+              "damping": Follower.RANGES["damping"], "mass": Follower.RANGES["mass"],
+              "tolerance_n": R(id=(10.0, 22.0), ood=(6.0, 10.0), harder="low")}
 
     @dataclass
     class Params:
         mean_switch_s: float = 8.0  #: mean time between switches [s]
         start_as: str = "leader"
-        tolerance_n: float | None = None  #: lets go above this horizontal force at its hands [N] (None: never)
+        mass: float = 25.0        #: while it follows: virtual mass [kg] (follower-v0's)
+        damping: float = 45.0     #: while it follows: virtual damping [N·s/m] (follower-v0's)
+        tolerance_n: float | None = None  #: while it follows, lets go above this horizontal force [N] (None: never)
         patience_s: float = 1.0   #: ... held for this long [s]
 
     def reset(self, scenario, rng):
         super().reset(scenario, rng)
-        self.leader, self.follower = Leader(), Follower()
+        self.leader, self.follower = Leader(), Follower(mass=self.p.mass, damping=self.p.damping)
         self.leader.reset(scenario, rng)
         self.follower.reset(scenario, rng)
         self.role = self.p.start_as
@@ -172,11 +176,14 @@ class RoleSwitch(_Model):
         self.switches: list[tuple[float, str]] = []
 
     def act(self, obs, ctx):
-        self.feel(ctx)
         while ctx.t >= self.next_switch:
             self.role = "follower" if self.role == "leader" else "leader"
             self.switches.append((self.next_switch, self.role))
             self.next_switch += float(self.rng.exponential(self.p.mean_switch_s))
+        if self.role == "follower":
+            self.feel(ctx)            # pushed too hard while it follows, it lets go (as follower-v0 does)
+        else:
+            self.tolerance.restart()
         return (self.leader if self.role == "leader" else self.follower).act(obs, ctx)
 
     def intent(self, t: float) -> float | None:
@@ -279,7 +286,7 @@ class Fatigued(_Model):
     id = "fatigued-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low"),
-              "tolerance_n": R(id=(5.0, 15.0), ood=(3.0, 5.0), harder="low"),
+              "tolerance_n": R(id=(5.0, 18.0), ood=(3.0, 5.0), harder="low"),
               "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
               "drag": R(id=(0.0, 0.9), ood=(0.9, 1.0))}
 

@@ -33,6 +33,35 @@ def test_it_lets_go_only_after_patience_above_the_limit_and_for_good():
     assert tol.feel(ctx(0.5, 0.0)) is None
 
 
+def test_restart_counts_again_but_a_partner_that_let_go_stays_let_go():
+    tol = ForceTolerance(limit_n=30.0, patience_s=1.0)
+    assert tol.feel(ctx(0.5, 40.0)) is None
+    tol.restart()                                      # it stopped resisting for a while
+    assert tol.feel(ctx(1.0, 40.0)) is None            # so 0.5 s over, not 1.0
+    assert tol.feel(ctx(1.5, 40.0)) is False
+    tol.restart()
+    assert tol.feel(ctx(2.0, 0.0)) is False
+
+
+def test_a_role_switch_partner_lets_go_only_while_it_follows():
+    spec = plugins.load("scenarios", "HRC-S22-v0")
+    lead = plugins.load("humans", "role-switch")(tolerance_n=10.0, start_as="leader", mean_switch_s=1e6)
+    lead.reset(spec, np.random.default_rng(0))
+    for k in range(6):
+        lead.act(np.zeros(210, np.float32), ctx(0.5 * k, 60.0))
+    assert lead.role == "leader" and lead.grip is None         # a leader pushed hard holds on
+    m = plugins.load("humans", "role-switch")(tolerance_n=10.0, start_as="leader", mean_switch_s=2.0)
+    m.reset(spec, np.random.default_rng(3))
+    roles = []
+    for k in range(40):
+        m.act(np.zeros(210, np.float32), ctx(0.5 * k, 60.0))
+        roles.append(m.role)
+        if m.grip is False:
+            break
+    assert m.grip is False and roles[-1] == "follower"         # it let go once it had followed for 1 s
+    assert roles[-2] == "follower" and "leader" in roles
+
+
 def test_only_the_internal_force_is_felt_and_none_never_lets_go():
     tol = ForceTolerance(limit_n=30.0, patience_s=0.5)
     assert tol.feel(ctx(0.5, 10.0, fz=200.0)) is None  # carrying weight is not being pushed
@@ -51,12 +80,16 @@ def test_every_built_in_model_but_the_drifter_may_let_go():
     assert set(TOLERANT) == set(v2_models()) - {"drifter"}
 
 
+WHILE = {"role-switch": {"start_as": "follower", "mean_switch_s": 1e6}}
+"""What a model needs to feel the push: a role-switch partner lets go only while it follows."""
+
+
 @pytest.mark.parametrize("name", TOLERANT)
 def test_every_model_with_a_tolerance_lets_go_when_pushed_and_not_by_default(name):
     cls = plugins.load("humans", name)
     spec = plugins.load("scenarios", "HRC-S22-v0")
     for params, expect in (({"tolerance_n": 25.0}, False), ({}, None)):
-        m = cls(**params)
+        m = cls(**params, **WHILE.get(name, {}))
         m.reset(spec, np.random.default_rng(0))
         for k in range(4):
             m.act(np.zeros(210, np.float32), ctx(0.5 * k, 60.0))
