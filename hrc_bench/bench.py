@@ -5,14 +5,15 @@ One run measures, on this machine:
 | section    | what                                                                                      |
 |------------|-------------------------------------------------------------------------------------------|
 | floor      | raw ``p.stepSimulation`` of each scenario's world (the env's own world right after reset: floor, walls, object, G1 URDF under position motors holding its pose, human capsule, the base constraints, same rate and solver iterations) with no controller, sensors or Python logic |
-| env        | wall time of one policy step (120 physics steps: WBC, partner, grasps, sensors, observation) with the robot-script action (a = 0) and the default partner/anchors; physics steps/s; real-time factor = simulated / wall seconds; ratio env ÷ (120 × raw step); its breakdown by the engine's timing hooks (``hrc_bench.env.timing``) |
+| env        | wall time of one policy step (120 physics steps: WBC, partner, grasps, sensors, observation) with the robot-script action (a = 0) and the default partner/anchors; physics steps/s; real-time factor = simulated / wall seconds; ratio env ÷ (120 × raw step); its breakdown by the engine's timing hooks (``hrc_bench.env.timing``), and a reset's (rebuild, placing with the G1's IK, settle, rest) |
 | controller | QP build + solve median / p99 [µs] and the controller tick, model only, random 2 Hz commands |
 | evaluation | ``evaluate`` (robot-script, local pool) with 1 and 2 workers: episodes/min, env steps/s, scaling |
 | training   | the installed agent package's training hook (:func:`training_hook`; the reference agents time their rollout collector) with 1 and 2 worker processes; skipped, with the reason, when none is installed |
 | memory     | a spawned child builds one env and resets it N times: peak RSS (VmHWM), RSS growth |
 
 Everything runs on one core except the 2-worker figures. Results are written as JSON (``BenchConfig.out``)
-with the resolved config and the machine; the printed table gives each target, the value and PASS/MISS.
+with the resolved config and the machine; the printed tables give where a step and a reset spend their time,
+the raw physics ceiling, and each target with its value and PASS/MISS (a miss with its factor).
 Timing is wall-clock (``time.perf_counter``): on a shared machine, record the load next to the figures.
 """
 from __future__ import annotations
@@ -31,6 +32,7 @@ from typing import Callable
 
 import numpy as np
 
+from hrc_bench.env.timing import SECTIONS
 from hrc_bench.evaluation.behaviour import cpu_model  # one definition: records and bench name the CPU alike
 from hrc_bench.world.quiet import quiet_stdout
 
@@ -194,7 +196,7 @@ def bench_scenario(scenario: str, cfg: BenchConfig, profile: str = "eval") -> di
     import pybullet as p
 
     from hrc_bench.env.core import HRCCore
-    from hrc_bench.env.timing import StepTimers
+    from hrc_bench.env.timing import RESET_SECTIONS, StepTimers
 
     timers = StepTimers(keep=("controller",))  # every WBC tick's duration, for its in-env statistics
     with quiet_stdout():
@@ -214,12 +216,18 @@ def bench_scenario(scenario: str, cfg: BenchConfig, profile: str = "eval") -> di
         # env: policy steps with a = 0 for the G1 (robot-script) and the partner model for the human. Every step
         # is timed, including the first after a reset (some scenarios fail at their first step, e.g. S32 on
         # tilt); resets are not timed and are capped at env_steps + 2.
-        steps, parts, ticks, ends, resets, reset_s = [], [], [], {}, 0, []
-        while len(steps) < cfg.env_steps and resets < cfg.env_steps + 2:
+        steps, parts, ticks, ends, resets, reset_s, reset_parts = [], [], [], {}, 0, [], []
+
+        def timed_reset(seed: int) -> None:
+            timers.take()
             t0 = time.perf_counter()
             with quiet_stdout():
-                env.reset(seed=cfg.seed + resets)
+                env.reset(seed=seed)
             reset_s.append(time.perf_counter() - t0)
+            reset_parts.append(timers.take()[0])
+
+        while len(steps) < cfg.env_steps and resets < cfg.env_steps + 2:
+            timed_reset(cfg.seed + resets)
             for _ in range(cfg.warmup_steps if resets == 0 else 0):
                 if not env.task.done:
                     env.step({})
@@ -239,13 +247,12 @@ def bench_scenario(scenario: str, cfg: BenchConfig, profile: str = "eval") -> di
         while len(reset_s) < cfg.reset_samples:   # more resets for the reset median (each after a step)
             if not env.task.done:
                 env.step({})
-            t0 = time.perf_counter()
-            with quiet_stdout():
-                env.reset(seed=cfg.seed + len(reset_s))
-            reset_s.append(time.perf_counter() - t0)
+            timed_reset(cfg.seed + len(reset_s))
         step_s = float(np.median(steps))
-        part = {k: float(np.median([d[k] for d in parts])) for k in parts[0]}
+        part = {k: float(np.median([d.get(k, 0.0) for d in parts])) for k in SECTIONS}
         part["rest"] = max(0.0, step_s - sum(part.values()))
+        reset_part = {k: float(np.median([d.get(k, 0.0) for d in reset_parts])) for k in RESET_SECTIONS}
+        reset_part["rest"] = max(0.0, float(np.median(reset_s)) - sum(reset_part.values()))
         n_sub = float(np.median(ticks))  # physics steps per policy step (120 unless a drop cut one short)
         wbc_ticks = timers.durations["controller"]
         sim_s = n_sub * env.world.dt
@@ -260,6 +267,7 @@ def bench_scenario(scenario: str, cfg: BenchConfig, profile: str = "eval") -> di
             "physics_steps_per_s": n_sub / step_s, "real_time_factor": sim_s / step_s,
             "ratio_env_to_raw": step_s / (n_sub * raw_s),
             "breakdown_ms": {k: v * 1e3 for k, v in part.items()},
+            "reset_breakdown_ms": {k.removeprefix("reset_"): v * 1e3 for k, v in reset_part.items()},
             "in_env_physics_step_us": part["physics"] / n_sub * 1e6,
             "wbc_tick_in_env": timing_stats(wbc_ticks) if wbc_ticks else None,
             "timed_steps": len(steps), "resets": resets, "reset_samples": len(reset_s), "episode_ends": ends}
@@ -499,6 +507,17 @@ def format_table(res: dict) -> str:
             amort = f" ({v['policy_steps_per_s_amortized']:.1f})" if "policy_steps_per_s_amortized" in v else ""
             lines.append(f"| {s} | {v['raw_step_us']:.0f} | {v['env_step_ms']:.0f} | "
                          f"{v['policy_steps_per_s']:.1f}{amort} | {v['real_time_factor']:.1f} | {v['ratio_env_to_raw']:.2f} |")
+        lines += ["", f"where one policy step and one reset go, {res[key].get('profile', 'eval')} profile [ms] (the "
+                  "engine's timing hooks, medians; a reset's rest: partner, sensing, cognition, task):",
+                  "| scenario | physics | controller | partner | sensing | cognition | rest | reset: build | place (IK) "
+                  "| settle | rest |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for s, v in res[key]["per_scenario"].items():
+            b, r = v.get("breakdown_ms", {}), v.get("reset_breakdown_ms", {})
+            lines.append(f"| {s} | " + " | ".join(f"{b.get(k, 0.0):.1f}" for k in (*SECTIONS, "rest")) + " | "
+                         + " | ".join(f"{r.get(k, 0.0):.1f}" for k in ("build", "place", "settle", "rest")) + " |")
+        floor = min(v["raw_real_time_factor"] for v in res[key]["per_scenario"].values())
+        lines.append(f"physics alone (raw stepSimulation, zero Python) runs at RTF {floor:.1f} on the slowest "
+                     "scenario here: the ceiling of any engine that keeps this physics")
     if "speedup_vs_eval" in res.get("env", {}):
         lines.append("speed-up over eval: " + ", ".join(f"{s.split('-')[1]} {x:.2f}×"
                                                           for s, x in res["env"]["speedup_vs_eval"].items()))

@@ -58,11 +58,14 @@ class HRCCore:
         self.life.require_open("reset()")
         self.rng, spec = np.random.default_rng(seed), self.spec
         start = spec.start_pose(self.rng, dict(options or {}).get("start_perturbation"))
-        if not self._fresh:
-            self.world.build(spec)
+        with timed(self.timers, "reset_build"):
+            if not self._fresh:
+                self.world.build(spec)
         self._fresh = False
-        self.world.place(spec, start)
-        self.world.settle(self.cfg.settle_s)  # the nominal posture at zero velocity, so contacts settle
+        with timed(self.timers, "reset_place"):
+            self.world.place(spec, start)
+        with timed(self.timers, "reset_settle"):
+            self.world.settle(self.cfg.settle_s)  # the nominal posture at zero velocity, so contacts settle
         self._readings, self._applied = StepReadings.none(), None
         self.sensing.reset()
         self.partner.reset(spec, np.random.default_rng(self.rng.integers(2 ** 63)))

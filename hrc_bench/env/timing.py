@@ -12,7 +12,12 @@ An :class:`~hrc_bench.env.core.HRCCore` given ``timers`` (any object with ``add(
 | sensing    | both agents' states, rays and views, and the observations                               | 2              |
 | cognition  | the cognition layer's update (advancing along the anchors, replanning when its rule says) | 1            |
 
-The rest of a step (grasp forces, the task's judging, Python glue) is not timed. ``reset()`` is not timed.
+The rest of a step (grasp forces, the task's judging, Python glue) is not timed. ``reset()`` reports three
+sections of its own (``RESET_SECTIONS``), once per reset: ``reset_build`` (the world rebuilt, world/world.py
+``build``; ~0 for the first reset of a new env, which built it in its constructor), ``reset_place`` (object and
+agents placed, the G1's inverse kinematics to its stance, the grasps made) and ``reset_settle`` (the settle's
+physics ticks with both controllers running); the rest of a reset (partner, sensing, cognition, task) is not
+timed.
 With ``timers=None`` (the default) the engine reads the clock a few times per tick and reports nothing.
 """
 from __future__ import annotations
@@ -22,6 +27,7 @@ from contextlib import contextmanager
 from typing import Protocol
 
 SECTIONS = ("physics", "controller", "partner", "sensing", "cognition")
+RESET_SECTIONS = ("reset_build", "reset_place", "reset_settle")
 clock = time.perf_counter
 
 

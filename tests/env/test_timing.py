@@ -3,7 +3,7 @@ timing changes nothing the env does."""
 import numpy as np
 
 from hrc_bench.env.core import HRCCore
-from hrc_bench.env.timing import SECTIONS, StepTimers
+from hrc_bench.env.timing import RESET_SECTIONS, SECTIONS, StepTimers
 
 
 def test_a_step_reports_each_section_and_behaves_the_same():
@@ -12,16 +12,20 @@ def test_a_step_reports_each_section_and_behaves_the_same():
     try:
         for core in (timed, plain):
             core.reset(seed=0)
-        timed.timers.take()
+        assert timed.timers.take()[1] == dict.fromkeys(SECTIONS, 0) | dict.fromkeys(RESET_SECTIONS, 1)
         out_t, out_p = timed.step({}), plain.step({})
         seconds, calls = timed.timers.take()
         world = timed.world
         wbc_per_step = world.dt_policy / world.g1.ctrl.dt  # WBC ticks in one policy step (60)
         assert calls == {"physics": world.n_sub, "controller": round(wbc_per_step), "partner": world.n_sub + 1,
-                         "sensing": 2, "cognition": 1}
-        assert set(seconds) == set(SECTIONS) and all(v > 0 for v in seconds.values())
+                         "sensing": 2, "cognition": 1} | dict.fromkeys(RESET_SECTIONS, 0)
+        assert all(seconds[k] > 0 for k in SECTIONS)
         assert len(timed.timers.durations["controller"]) == calls["controller"]
-        assert timed.timers.take()[1] == dict.fromkeys(SECTIONS, 0)
+        assert timed.timers.take()[1] == dict.fromkeys(SECTIONS + RESET_SECTIONS, 0)
+        for core in (timed, plain):                    # a reset after a step rebuilds, places and settles
+            core.reset(seed=1)
+        seconds, calls = timed.timers.take()
+        assert all(calls[k] == 1 and seconds[k] > 0 for k in RESET_SECTIONS)
         assert np.array_equal(timed.state(), plain.state()) and out_t[1] == out_p[1]
     finally:
         timed.close()
