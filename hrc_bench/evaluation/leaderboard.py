@@ -43,6 +43,7 @@ from hrc_bench.evaluation import records as rec_mod
 from hrc_bench.evaluation.behaviour import canonical_digest, same_behaviour
 from hrc_bench.evaluation import stats
 from hrc_bench.evaluation.log import atomic_write_text
+from hrc_bench.evaluation.manifest import PROTOCOLS, protocol_of
 
 CATEGORY_ORDER = tuple(CATEGORIES)   # the order hrc_bench.scenario defines them in
 SCRIPT_PREFIX = "robot-script"
@@ -292,6 +293,25 @@ def _seed_order(r: dict) -> tuple:
 def _splits(recs: list[dict]) -> list[str]:
     """The evaluation splits the records hold, in name order (the first is the one the Table III–IV layouts show)."""
     return sorted({r["split"] for r in recs})
+
+
+def current_protocol(recs: list[dict]) -> tuple[list[dict], list[dict]]:
+    """(shown, archived): the records of the newest protocol version (evaluation/manifest.py ``PROTOCOLS``) that
+    any record uses, and the older ones, archived (a protocol's episodes and partners differ from the next's, so
+    its rows are not comparable with the newer rows; docs/EVALUATION.md)."""
+    order = list(PROTOCOLS)
+    newest = max((protocol_of(r["split"]) for r in recs), key=order.index, default=None)
+    return ([r for r in recs if protocol_of(r["split"]) == newest],
+            [r for r in recs if protocol_of(r["split"]) != newest])
+
+
+def _in(r: dict, recs: list[dict]) -> bool:
+    return any(r is x for x in recs)
+
+
+def shown_records(rep: Report, t: dict) -> list[dict]:
+    """The valid records not archived (the board's warnings are about these)."""
+    return [r for _, r in rep.records if not _in(r, t.get("archived_records", []))]
 
 
 def _baseline(groups: dict[tuple[str, str], list[dict]]) -> str | None:
@@ -672,6 +692,12 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["## Records", "", "Every valid record, one row each: the tables above pool an agent's training "
                   "seeds, and a newer record of the same agent, anchors and seed replaces an older one.", "",
                   _md_table(RECORDS_HEAD, t["records"]), ""]
+    rows, versions = t.get("archived", ([], []))
+    if rows:
+        parts += [f"## Archived: protocol {', '.join(versions)} (not comparable with the rows above)", "",
+                  "Records of an earlier protocol: other partners and episodes, so neither their SR nor a pairing "
+                  "carries over to the current protocol. Kept for the record, one row each, not in any table "
+                  "above.", "", _md_table(RECORDS_HEAD, rows), ""]
     if plots:
         parts += ["## Plots", ""] + [f"![{esc(p)}]({esc(p)})" for p in plots] + [""]
     with_errors = [(p, r) for p, r in rep.records if r["aggregates"]["overall"]["n_error"]]
@@ -679,7 +705,7 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["Records with episodes that ended in an error (counted as failures):", ""]
         parts += [f"- `{esc(p)}`: {r['aggregates']['overall']['n_error']} of {r['aggregates']['overall']['n']}"
                   for p, r in with_errors] + [""]
-    for w in board_warnings([r for _, r in rep.records], rep.behaviour_digest):
+    for w in board_warnings(shown_records(rep, t), rep.behaviour_digest):
         parts += [f"## Warning: {w.title}", "", w.intro, ""] + [f"- {esc(m)}" for m in w.lines] + [""]
     if rep.bad:
         parts += ["## Invalid records (not shown above)", ""] + [f"- `{esc(p)}`: {esc(r)}" for p, r in rep.bad] + [""]
@@ -734,9 +760,14 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     if t["records"]:
         code = [[re.sub(r"`([^`]*)`", r"<code>\1</code>", c) for c in row] for row in t["records"]]
         body += ["<h2>Records</h2>", _html_table(RECORDS_HEAD, code)]
+    rows, versions = t.get("archived", ([], []))
+    if rows:
+        code = [[re.sub(r"`([^`]*)`", r"<code>\1</code>", c) for c in row] for row in rows]
+        body += [f"<h2>Archived: protocol {esc(', '.join(versions))} (not comparable with the rows above)</h2>",
+                 _html_table(RECORDS_HEAD, code)]
     if plots:
         body += ["<h2>Plots</h2><div class='plots'>"] + [f"<img src='{esc(p)}' alt='{esc(p)}'>" for p in plots] + ["</div>"]
-    for w in board_warnings([r for _, r in rep.records], rep.behaviour_digest):
+    for w in board_warnings(shown_records(rep, t), rep.behaviour_digest):
         intro = re.sub(r"`([^`]*)`", r"<code>\1</code>", w.intro)
         body += [f"<h2>Warning: {esc(w.title)}</h2><p>{intro}</p><ul>"] + [
             f"<li>{esc(m)}</li>" for m in w.lines] + ["</ul>"]
@@ -980,12 +1011,16 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     folder = Path(folder)
     rep = collect(folder)
     rep.behaviour_digest = rec_mod.installed_behaviour_digest()
-    recs = _dedupe([r for _, r in rep.records])
+    shown, archived = current_protocol([r for _, r in rep.records])
+    recs = _dedupe(shown)
     splits = _splits(recs)
     primary = splits[0] if splits else None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
-    t["records"] = record_rows(rep.records, kept=recs)
+    t["records"] = record_rows([(p, r) for p, r in rep.records if not _in(r, archived)], kept=recs)
+    t["archived_records"] = archived
+    t["archived"] = (record_rows([(p, r) for p, r in rep.records if _in(r, archived)], kept=_dedupe(archived)),
+                     sorted({protocol_of(r["split"]) for r in archived}))
     if replays is not None:
         t["failures"] = failure_rows(folder, Path(replays),
                                      _scenario_rows([r for r in recs if r["split"] == primary]))

@@ -362,6 +362,24 @@ def test_two_evaluation_splits_side_by_side_with_their_gap(tmp_path, monkeypatch
     assert "different episodes" not in md                      # another split's manifest is not a mismatch
 
 
+def test_older_protocol_rows_are_archived_once_a_newer_protocol_has_records(tmp_path, monkeypatch):
+    monkeypatch.setattr(leaderboard.rec_mod, "load", lambda p: json.loads(Path(p).read_text()))
+    write(tmp_path, "robot-script-v1.json", make_record("robot-script-v0", {"S11": 90}, n=20))
+    write(tmp_path, "happo-v1.json", make_record("happo-v0", {"S11": 95}, n=20))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    assert "Archived" not in md and "happo-v0" in _section(md, "Success rate (SR %")   # only v1: shown as is
+    r = make_record("robot-script-v0", {"S11": 55}, n=20)
+    r["split"] = "test-id"
+    write(tmp_path, "robot-script-v2.json", r)
+    md = leaderboard.render(tmp_path).readme.read_text()
+    table = _section(md, "Success rate (SR %")
+    assert "55.0" in table and "90.0" not in table and "happo-v0" not in table   # v2 rows only
+    archived = _section(md, "Archived: protocol v1")
+    assert {r[0].split("`")[1] for r in _rows(archived)} == {"results/robot-script-v1.json", "results/happo-v1.json"}
+    assert "results/robot-script-v1.json" not in _section(md, "Records")
+    assert "Paired comparison" in md and "happo-v0" not in _section(md, "Paired comparison against robot-script")
+
+
 def test_team_table_pools_the_episodes_and_marks_old_records(tmp_path):
     new = make_record("happo-v0", {"S11": 50}, n=4)
     for k, e in enumerate(new["episodes"]):
