@@ -88,7 +88,7 @@ class Leader(_Model):
     id = "leader-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"speed_scale": R(id=(0.8, 1.5), ood=(1.5, 1.8)), "ramp_s": R(id=(1.0, 3.0), ood=(0.3, 1.0), harder="low"),
-              "tolerance_n": R(id=(6.0, 16.0), ood=(3.0, 6.0), harder="low")}
+              "tolerance_n": R(id=(6.0, 16.0), ood=(16.0, 24.0), harder="low")}
 
     @dataclass
     class Params:
@@ -113,7 +113,7 @@ class Follower(_Model):
     id = "follower-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"damping": R(id=(30.0, 120.0), ood=(120.0, 180.0)), "mass": R(id=(15.0, 45.0), ood=(45.0, 70.0)),
-              "tolerance_n": R(id=(14.0, 30.0), ood=(8.0, 14.0), harder="low")}
+              "tolerance_n": R(id=(14.0, 30.0), ood=(30.0, 40.0), harder="low")}
 
     @dataclass
     class Params:
@@ -155,7 +155,7 @@ class RoleSwitch(_Model):
     DIFFICULTY = "tolerance_n"
     RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low"),
               "damping": Follower.RANGES["damping"], "mass": Follower.RANGES["mass"],
-              "tolerance_n": R(id=(10.0, 22.0), ood=(6.0, 10.0), harder="low")}
+              "tolerance_n": R(id=(10.0, 22.0), ood=(22.0, 30.0), harder="low")}
 
     @dataclass
     class Params:
@@ -201,9 +201,9 @@ class Hesitant(_Model):
     id = "hesitant-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"stop_s": R(id=(1.0, 4.0), ood=(4.0, 6.0), width=0.5),
-              "tolerance_n": R(id=(12.0, 30.0), ood=(8.0, 12.0), harder="low"),
+              "tolerance_n": R(id=(12.0, 30.0), ood=(30.0, 40.0), harder="low"),
               "plant": R(id=(0.0, 0.9), ood=(0.9, 1.0)),
-              "go_s": R(id=(1.5, 4.0), ood=(0.8, 1.5), harder="low", width=0.6)}
+              "go_s": R(id=(1.5, 4.0), ood=(4.0, 6.0), harder="low", width=0.6)}
 
     @dataclass
     class Params:
@@ -285,8 +285,8 @@ class Fatigued(_Model):
     name = "fatigued"
     id = "fatigued-v0"
     DIFFICULTY = "tolerance_n"
-    RANGES = {"min_speed": R(id=(0.15, 0.6), ood=(0.08, 0.15), harder="low"),
-              "tolerance_n": R(id=(5.0, 18.0), ood=(3.0, 5.0), harder="low"),
+    RANGES = {"min_speed": R(id=(0.15, 0.6), ood=(0.6, 0.8), harder="low"),
+              "tolerance_n": R(id=(5.0, 18.0), ood=(18.0, 26.0), harder="low"),
               "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
               "drag": R(id=(0.0, 0.9), ood=(0.9, 1.0))}
 
