@@ -131,10 +131,11 @@ class Pooled:
     n_seeds: int
     per_seed_sr: dict  # {train_seed: {scenario: sr}}
     partner_models: dict  # {partner model: aggregate over its episodes, all scenarios}
+    partner_cells: dict = field(default_factory=dict)  # {(partner model, category): aggregate of those episodes}
 
 
 def pool(group: list[dict]) -> Pooled:
-    cats, eps, per_seed, by_model = {}, [], {}, {}
+    cats, eps, per_seed, by_model, by_cell = {}, [], {}, {}, {}
     for r in group:
         cats.update({s: m["category"] for s, m in r["scenarios"].items()})
         eps.extend(r["episodes"])
@@ -142,9 +143,11 @@ def pool(group: list[dict]) -> Pooled:
         for e in r["episodes"]:
             model = (r.get("partners", {}).get(e["partner_id"]) or {}).get("model", "unknown")
             by_model.setdefault(model, []).append(e)
+            by_cell.setdefault((model, cats.get(e["scenario_id"], "?")), []).append(e)
     agg = stats.aggregate_record(eps, cats)
     models = {m: stats.aggregate(v, carried=False) for m, v in sorted(by_model.items())}
-    return Pooled(agg["scenarios"], agg["categories"], agg["overall"], len(group), per_seed, models)
+    cells = {k: stats.aggregate(v, carried=False) for k, v in by_cell.items()}
+    return Pooled(agg["scenarios"], agg["categories"], agg["overall"], len(group), per_seed, models, cells)
 
 
 def _scenario_rows(recs: list[dict]) -> list[tuple[str, str, str]]:
@@ -243,6 +246,11 @@ def _tables(recs: list[dict]) -> dict:
     models = sorted({m for a in ids for m in pooled[a].partner_models})
     partner_rows = [[esc(m), str(max(pooled[a].partner_models.get(m, {}).get("n", 0) for a in ids))]
                     + [_sr_cell(pooled[a].partner_models.get(m)) for a in ids] for m in models]
+    keys = {k for a in ids for k in pooled[a].partner_cells}
+    cat_order = [c for c in CATEGORY_ORDER if any(k[1] == c for k in keys)] + sorted({k[1] for k in keys} - set(CATEGORY_ORDER))
+    cell_rows = [[esc(m), esc(c), str(max(pooled[a].partner_cells.get((m, c), {}).get("n", 0) for a in ids))]
+                 + [_sr_cell(pooled[a].partner_cells.get((m, c))) for a in ids]
+                 for m in models for c in cat_order if (m, c) in keys]
 
     iqm_rows = []
     for a in ids:
@@ -281,7 +289,7 @@ def _tables(recs: list[dict]) -> dict:
             abl_rows.append([esc(variant), esc(k[0]), esc(k[1])] + cells)
     return {"team": team_rows, "ids": ids, "heads": heads, "pooled": pooled, "rows": rows, "sr": sr,
             "gamma": gamma, "tilt": tilt,
-            "partners": partner_rows, "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
+            "partners": partner_rows, "partner_cells": cell_rows, "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
 
 
 # --------------------------------------------------------------------------------------- statistics v2
@@ -636,6 +644,10 @@ DESCRIPTIVE_NOTE = ("Per-scenario and per-category cells are descriptive: each W
                     "not a test of one against the other — the paired comparison below is.")
 
 
+CELLS_NOTE = ("Protocol v2's partner ranges are calibrated so that robot-script's cells lie within 20–80 % "
+              "(docs/PARTNERS.md); a cell is a few dozen episodes, so its interval is wide.")
+
+
 def _v2_markdown(v2: dict) -> list[str]:
     """The statistics v2 sections of the README (overall SR with partner clustering, paired comparison)."""
     pc, multi = v2["paired"], len(v2["splits"]) > 1
@@ -672,6 +684,9 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
                   _md_table(h, t["tilt"]), "",
                   "## Success rate by partner model (SR %, Wilson 95 % interval, all scenarios pooled)", "",
                   _md_table(["Partner model", "Episodes"] + t["heads"], t["partners"]), "",
+                  "## Success rate by partner model × category (SR %, Wilson 95 % interval, descriptive)", "",
+                  _md_table(["Partner model", "Category", "Episodes"] + t["heads"], t["partner_cells"]), "",
+                  CELLS_NOTE, "",
                   "## Team: fluency and human safety (descriptive; episodes pooled, n = episodes with the metric)",
                   "", _md_table(["Metric"] + t["heads"], t["team"]), "",
                   "Defined in `hrc_bench/task/team.py` (Hoffman's fluency measures; the 140 N hand limit of "
@@ -747,6 +762,9 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
                  "<h2>Object tilt rate α̇ (°/s)</h2>", _html_table(h, t["tilt"]),
                  "<h2>Success rate by partner model</h2>",
                  _html_table(["Partner model", "Episodes"] + t["heads"], t["partners"]),
+                 "<h2>Success rate by partner model × category</h2>",
+                 _html_table(["Partner model", "Category", "Episodes"] + t["heads"], t["partner_cells"]),
+                 f"<p>{esc(CELLS_NOTE)}</p>",
                  "<h2>Team: fluency and human safety</h2>", _html_table(["Metric"] + t["heads"], t["team"])]
     if t["iqm"]:
         body += ["<h2>IQM over training seeds</h2>", _html_table(IQM_HEAD, t["iqm"])]

@@ -153,6 +153,22 @@ def test_sr_by_partner_model_shows_where_an_agent_fails(tmp_path):
                                                       if s.partner_id.startswith("hesitant-"))
 
 
+def test_sr_by_partner_model_and_category_splits_the_model_rows(tmp_path, monkeypatch):
+    rec = make_record("robot-script-v0", {"S11": 0, "S21": 0}, n=12, fails_with="hesitant")
+    for e in rec["episodes"]:                               # on S21 (SCT) the script also fails with noisy
+        if e["scenario_id"] == "HRC-S21-v0" and e["partner_id"].startswith("noisy-"):
+            e["success"], e["failure"] = False, "timeout"
+    write(tmp_path, "a.json", rec)
+    monkeypatch.setattr(leaderboard.rec_mod, "load", lambda p: json.loads(Path(p).read_text()))  # aggregates as made
+    md = leaderboard.render(tmp_path).readme.read_text()
+    rows = {(r[0], r[1]): r for r in _rows(_section(md, "Success rate by partner model × category"))}
+    models = {p["model"] for p in PARTNERS}
+    assert set(rows) == {(m, c) for m in models for c in ("OSP", "SCT")}
+    assert rows[("noisy", "OSP")][3].startswith("100.0 [") and rows[("noisy", "SCT")][3].startswith("0.0 [")
+    assert rows[("hesitant", "OSP")][3].startswith("0.0 [")
+    assert sum(int(r[2]) for r in rows.values()) == 24      # every episode in exactly one cell
+
+
 def test_records_from_a_differently_behaving_engine_are_flagged(tmp_path, capsys):
     a, b = make_record("robot-script-v0", {"S11": 60}, n=20), make_record("happo-v0", {"S11": 70}, n=20)
     assert a["package"]["behaviour_digest"] == records.installed_behaviour_digest()
