@@ -116,7 +116,7 @@ def _leaderboard(a: argparse.Namespace) -> int:
 
     rep = render(a.dir, replays=a.replays)
     print(f"{len(rep.records)} record(s) rendered → {rep.readme} and {rep.html}")
-    for w in board_warnings([r for _, r in rep.records], rep.behaviour_digest):
+    for w in board_warnings(rep.shown, rep.behaviour_digest):
         for line in w.lines:
             print(f"warning: {w.title}: {line}", file=sys.stderr)
     for path, reason in rep.bad:

@@ -18,6 +18,10 @@ Outputs, all regenerated from the records (never edited by hand):
   ``FAILURE_REPLAY`` there (scripts/failure_replays.py makes them) gets a row linking it — and the MP4 of the
   same name, when there is one — with its agent, partner, cause and time (read and sha-checked, never run).
 
+- SR by partner model and by partner model × category (the cells protocol v2's ranges are calibrated on).
+- Archived: once any record uses the newest protocol (``evaluation/manifest.py`` ``PROTOCOLS``), records of an
+  older one leave every table, pairing and warning and are listed, one row each, in their own section
+  (:func:`current_protocol`).
 Records on a training split (``TRAINING_SPLITS``) are refused; every other partner split is an evaluation
 split. The statistics v2 sections show every split side by side (a record is only ever paired with records of
 its own split) and the gap between splits; the Table III–IV layouts show the first split in name order.
@@ -64,6 +68,7 @@ class Report:
     readme: Path | None = None
     html: Path | None = None
     behaviour_digest: str | None = None   #: the installed engine's, to flag rows this checkout would not reproduce
+    shown: list[dict] = field(default_factory=list)   #: the valid records of the current protocol (not archived)
 
 
 def collect(folder: str | Path) -> Report:
@@ -315,11 +320,6 @@ def current_protocol(recs: list[dict]) -> tuple[list[dict], list[dict]]:
 
 def _in(r: dict, recs: list[dict]) -> bool:
     return any(r is x for x in recs)
-
-
-def shown_records(rep: Report, t: dict) -> list[dict]:
-    """The valid records not archived (the board's warnings are about these)."""
-    return [r for _, r in rep.records if not _in(r, t.get("archived_records", []))]
 
 
 def _baseline(groups: dict[tuple[str, str], list[dict]]) -> str | None:
@@ -720,7 +720,7 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["Records with episodes that ended in an error (counted as failures):", ""]
         parts += [f"- `{esc(p)}`: {r['aggregates']['overall']['n_error']} of {r['aggregates']['overall']['n']}"
                   for p, r in with_errors] + [""]
-    for w in board_warnings(shown_records(rep, t), rep.behaviour_digest):
+    for w in board_warnings(rep.shown, rep.behaviour_digest):
         parts += [f"## Warning: {w.title}", "", w.intro, ""] + [f"- {esc(m)}" for m in w.lines] + [""]
     if rep.bad:
         parts += ["## Invalid records (not shown above)", ""] + [f"- `{esc(p)}`: {esc(r)}" for p, r in rep.bad] + [""]
@@ -785,7 +785,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
                  _html_table(RECORDS_HEAD, code)]
     if plots:
         body += ["<h2>Plots</h2><div class='plots'>"] + [f"<img src='{esc(p)}' alt='{esc(p)}'>" for p in plots] + ["</div>"]
-    for w in board_warnings(shown_records(rep, t), rep.behaviour_digest):
+    for w in board_warnings(rep.shown, rep.behaviour_digest):
         intro = re.sub(r"`([^`]*)`", r"<code>\1</code>", w.intro)
         body += [f"<h2>Warning: {esc(w.title)}</h2><p>{intro}</p><ul>"] + [
             f"<li>{esc(m)}</li>" for m in w.lines] + ["</ul>"]
@@ -1029,14 +1029,14 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     folder = Path(folder)
     rep = collect(folder)
     rep.behaviour_digest = rec_mod.installed_behaviour_digest()
-    shown, archived = current_protocol([r for _, r in rep.records])
+    rep.shown, archived = current_protocol([r for _, r in rep.records])
+    shown = rep.shown
     recs = _dedupe(shown)
     splits = _splits(recs)
     primary = splits[0] if splits else None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
     t["records"] = record_rows([(p, r) for p, r in rep.records if not _in(r, archived)], kept=recs)
-    t["archived_records"] = archived
     t["archived"] = (record_rows([(p, r) for p, r in rep.records if _in(r, archived)], kept=_dedupe(archived)),
                      sorted({protocol_of(r["split"]) for r in archived}))
     if replays is not None:
