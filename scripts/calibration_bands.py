@@ -19,17 +19,26 @@ from hrc_bench.evaluation import stats
 SCENARIO_BAND, CELL_BAND, REFERENCE_FLOOR = (0.40, 0.70), (0.20, 0.80), 0.90
 
 
-def episodes(run: str) -> tuple[list[dict], dict]:
-    """(episodes by manifest index order, scenario id → category) of a run folder or record."""
+def episodes(run: str) -> tuple[list[dict], dict, dict]:
+    """(episodes in manifest order, scenario id → category, episode index → partner model) of a run folder or
+    its record. A run still in progress has no partner table yet: its models come from the protocol-v2
+    manifest of its split (run.json), each episode checked against it by seed."""
     p = Path(run)
     rec = p if p.suffix == ".json" else p / "result.json"
     if rec.exists():
         r = json.loads(rec.read_text())
-        return sorted(r["episodes"], key=lambda e: e["index"]), {s: m["category"] for s, m in r["scenarios"].items()}
+        eps = sorted(r["episodes"], key=lambda e: e["index"])
+        return (eps, {s: m["category"] for s, m in r["scenarios"].items()},
+                {e["index"]: r["partners"][e["partner_id"]]["model"] for e in eps})
+    from hrc_bench.evaluation.manifest import build_manifest_v2
     from hrc_bench.scenario import load_scenario
     eps = [json.loads(line) for line in (p / "episodes.jsonl").read_text().splitlines() if line.strip()]
     eps = sorted({e["index"]: e for e in eps}.values(), key=lambda e: e["index"])
-    return eps, {e["scenario_id"]: load_scenario(e["scenario_id"]).category for e in eps}
+    spec = {s.index: s for s in build_manifest_v2("all", json.loads((p / "run.json").read_text())["split"])}
+    if any(spec[e["index"]].seed != e["seed"] for e in eps):
+        raise SystemExit(f"{run}: its episodes are not those of the default protocol-v2 manifest of its split")
+    return (eps, {e["scenario_id"]: load_scenario(e["scenario_id"]).category for e in eps},
+            {e["index"]: spec[e["index"]].partner["model"] for e in eps})
 
 
 def band(x: float, lo_hi: tuple[float, float]) -> str:
@@ -37,14 +46,14 @@ def band(x: float, lo_hi: tuple[float, float]) -> str:
 
 
 def report(run: str) -> list[dict]:
-    eps, cats = episodes(run)
+    eps, cats, model = episodes(run)
     ok = [stats.succeeded(e) for e in eps]
     sr, lo, hi = stats.partner_bootstrap_ci(ok, [e["partner_id"] for e in eps])
     print(f"{run}: {sum(ok)}/{len(ok)} = {100 * sr:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}] (partner bootstrap)")
     scen, cell = defaultdict(list), defaultdict(list)
     for e, s in zip(eps, ok):
         scen[e["scenario_id"]].append(s)
-        cell[(e.get("partner_model") or e["partner_id"].split("-test")[0], cats[e["scenario_id"]])].append(s)
+        cell[(model[e["index"]], cats[e["scenario_id"]])].append(s)
     out_s = [k for k, v in scen.items() if band(sum(v) / len(v), SCENARIO_BAND) == "OUT"]
     print(f"  per scenario (band {SCENARIO_BAND[0]:.0%}-{SCENARIO_BAND[1]:.0%}; {len(out_s)} of {len(scen)} out):")
     for k in sorted(scen):

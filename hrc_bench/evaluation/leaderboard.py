@@ -318,10 +318,6 @@ def current_protocol(recs: list[dict]) -> tuple[list[dict], list[dict]]:
             [r for r in recs if protocol_of(r["split"]) != newest])
 
 
-def _in(r: dict, recs: list[dict]) -> bool:
-    return any(r is x for x in recs)
-
-
 def _baseline(groups: dict[tuple[str, str], list[dict]]) -> str | None:
     """The robot-script agent id among the oracle groups (the first in name order), or None."""
     ids = [a for a, anchors in groups if anchors == "oracle" and a.startswith(SCRIPT_PREFIX)
@@ -1030,14 +1026,13 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     rep = collect(folder)
     rep.behaviour_digest = rec_mod.installed_behaviour_digest()
     rep.shown, archived = current_protocol([r for _, r in rep.records])
-    shown = rep.shown
-    recs = _dedupe(shown)
+    recs, old = _dedupe(rep.shown), {id(r) for r in archived}
     splits = _splits(recs)
     primary = splits[0] if splits else None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
-    t["records"] = record_rows([(p, r) for p, r in rep.records if not _in(r, archived)], kept=recs)
-    t["archived"] = (record_rows([(p, r) for p, r in rep.records if _in(r, archived)], kept=_dedupe(archived)),
+    t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=recs)
+    t["archived"] = (record_rows([(p, r) for p, r in rep.records if id(r) in old], kept=_dedupe(archived)),
                      sorted({protocol_of(r["split"]) for r in archived}))
     if replays is not None:
         t["failures"] = failure_rows(folder, Path(replays),
