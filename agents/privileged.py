@@ -27,6 +27,12 @@ controller it adds two residuals to the G1's command (u = u_base + M·a, ``Actio
   at the plan's pace, a follower of damping b is pushed by about b·v plus its mass's inertia at the start,
   and lets go. privileged-v1 is ``PrivilegedReference`` without it (a partner with no tolerance).
 
+- **Pulling a tiring partner along** (privileged-v3) when its known ``tolerance_n`` T allows it: with a
+  fatigued partner the pace it means (its intent f) falls to ``min_speed`` of the plan's, and walking at it
+  runs out of time (privileged-v2 timed out on 4 of S13's 9 test-id fatigued episodes). The G1 walks at
+  least at f, faster while the internal force of the last period stays below ``gentle``·T: the same
+  integral as for a follower (:meth:`pull_share`), speeding up by at most ``pull_accel`` per second.
+
 It reads only the privileged state (and the partner's identity), which no contestant gets; without it
 (``observe_privileged`` not called) it is robot-script. ``privileged-v0`` had a "wait for a stopped partner" rule on the measured partner velocity
 instead (off, it cost balance: docs/experiments/v2probe-privileged-wait-test-id-21.json).
@@ -45,7 +51,7 @@ M = np.asarray(ActionConfig().scale, dtype=np.float64)
 class PrivilegedReference:
     """Agent factory and agent in one (no weights): ``PrivilegedReference(checkpoint=None, **gains)``."""
 
-    id = "privileged-v2"
+    id = "privileged-v3"
     controls = ("g1",)
     learned = False
     privileged = True          #: evaluation calls observe_partner / observe_privileged (hrc_bench/agent.py)
@@ -54,15 +60,15 @@ class PrivilegedReference:
     def __init__(self, checkpoint: str | None = None, kp: float = 1.0, ki: float = 0.5, i_max: float = 0.4,
                  v_max: float = 0.2, dt: float = 0.5, match: float = 1.0, b_ref: float = 30.0,
                  lead_max: float = 1.8, gentle: float = 0.7, v_min: float = 0.08, accel_share: float = 0.2,
-                 force_gain: float = 0.01):
+                 force_gain: float = 0.01, pull_accel: float = 0.02):
         self.kp, self.ki, self.i_max, self.v_max = float(kp), float(ki), float(i_max), float(v_max)
         self.dt, self.match, self.b_ref, self.lead_max = float(dt), float(match), float(b_ref), float(lead_max)
         self.gentle, self.v_min, self.accel_share = float(gentle), float(v_min), float(accel_share)
-        self.force_gain = float(force_gain)
+        self.force_gain, self.pull_accel = float(force_gain), float(pull_accel)
         self.config = {"kp_1_s": self.kp, "ki_1_s2": self.ki, "i_max_m_s": self.i_max, "v_max_m_s": self.v_max,
                        "dt_s": self.dt, "match": self.match, "b_ref_n_s_m": self.b_ref, "lead_max": self.lead_max,
                        "gentle": self.gentle, "v_min_m_s": self.v_min, "accel_share": self.accel_share,
-                       "force_gain_m_s2_n": self.force_gain}
+                       "force_gain_m_s2_n": self.force_gain, "pull_accel_m_s2": self.pull_accel}
         self.speed = 0.0
         self.partner: dict = {}
         self.state: dict | None = None
@@ -115,6 +121,22 @@ class PrivilegedReference:
         self.speed = float(np.clip(self.speed + dv, self.v_min, max(self.v_min, share * speed_nom)))
         return self.speed / speed_nom
 
+    def pull_share(self, intent: float, speed_nom: float, internal_force: float | None) -> float:
+        """The share of the nominal planar speed ``speed_nom`` [m/s] to walk at with a partner that means to
+        walk at ``intent`` of it: for a fatigued partner with a known ``tolerance_n`` T, v ← clip(v +
+        min(``force_gain``·(``gentle``·T − |f|), ``pull_accel``)·dt, intent·speed_nom, speed_nom), so the
+        G1 pulls it along faster than it means to go only while the internal force f of the last period stays
+        below ``gentle``·T, and falls back to its pace as the force rises; ``intent`` unchanged otherwise."""
+        tol = (self.partner.get("params") or {}).get("tolerance_n")
+        if self.partner.get("model") != "fatigued" or not tol or speed_nom <= 1e-6:
+            self.speed = float(intent) * speed_nom
+            return float(intent)
+        f = abs(float(internal_force or 0.0))
+        dv = min(self.force_gain * (self.gentle * float(tol) - f), self.pull_accel) * self.dt
+        lo = float(intent) * speed_nom
+        self.speed = float(np.clip(max(self.speed, lo) + dv, lo, max(lo, speed_nom)))
+        return self.speed / speed_nom
+
     def act(self, observations: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         a = np.zeros(11, dtype=np.float64)
         st = self.state
@@ -131,7 +153,7 @@ class PrivilegedReference:
                 f = self.gentle_share(self.lead_share(st.get("object_kind")), float(np.hypot(*u[:2])),
                                       st.get("internal_force"))
             else:
-                self.speed = float(f) * float(np.hypot(*u[:2]))
+                f = self.pull_share(float(f), float(np.hypot(*u[:2])), st.get("internal_force"))
             if self.match:
                 a[:3] += self.match * (float(f) - 1.0) * u[:3] / M[:3]
         return {"g1": np.clip(a, -1.0, 1.0).astype(np.float32)}

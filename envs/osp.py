@@ -35,6 +35,7 @@ S12 = ScenarioSpec(
     goal_pos_tol=0.30, goal_yaw_tol=math.radians(15), time_limit=60.0, g1=_G1, human=_HUMAN,
     walls=(Wall(center=(-2.6, 1.1), size=(0.1, 4.0)),),
     arena=(-3.0, 5.0, -2.5, 5.0), yaw_matters=True,
+    partner_shift=0.4,
 )
 
 S13 = ScenarioSpec(

@@ -43,6 +43,9 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--act-timeout", type=float, default=10.0, help="watchdog per act() call [s] (default 10)")
     p.add_argument("--episode-timeout", type=float, default=600.0, help="hard limit per episode [s] (default 600)")
     p.add_argument("--retry-errors", action="store_true", help="on resume, rerun episodes logged as errors")
+    p.add_argument("--amend", action="store_true",
+                   help="resume into a folder whose manifest changed (recalibrated partners): keep the episodes "
+                        "it did not change, play the others")
     p.add_argument("--train-seed", type=int, default=None, help="the checkpoint's training seed (leaderboard IQM)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--profile", default="eval", help="fidelity profile: eval (default, the board's) or train "
@@ -61,7 +64,8 @@ def _evaluate(a: argparse.Namespace) -> int:
                      protocol=a.protocol, episodes=a.episodes, base_seed=a.seed, anchors=a.anchors, workers=a.workers,
                      backend=a.backend, ray_address=a.ray_address, out=out, record=a.record, replays=a.replays,
                      act_timeout_s=a.act_timeout, episode_timeout_s=a.episode_timeout,
-                     retry_errors=a.retry_errors, train_seed=a.train_seed, profile=a.profile)
+                     retry_errors=a.retry_errors, train_seed=a.train_seed, profile=a.profile,
+                     amend=a.amend)
     result = evaluate(cfg, progress=not a.no_progress)
     print(summary(result))
     if a.submit:

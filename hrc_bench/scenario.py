@@ -100,6 +100,11 @@ class ScenarioSpec:
     corridor_half_width: float = 0.6  # δ of the reward's progress corridor [m]
     start_jitter: tuple[float, float, float] = (0.05, 0.05, math.radians(3.0))  # ±dx, ±dy [m], ±dyaw [rad]
     yaw_matters: bool = field(default=False)
+    partner_shift: float = 0.0
+    """Protocol v2's calibration of this scenario, in (-1, 1): every partner model's difficulty draw is moved
+    this far toward the hard end of its range here (negative: toward the easy end), added to the model's
+    own ``CATEGORY_SHIFT`` (hrc_bench/humans/splits.py ``difficulty_shift``; docs/PARTNERS.md). Protocol v1
+    does not read it."""
 
     def __post_init__(self):
         m = ID_PATTERN.match(self.id)
@@ -111,6 +116,8 @@ class ScenarioSpec:
             raise ValueError(f"object kind {self.object.kind!r} not in {OBJECT_KINDS}")
         if self.time_limit <= 0 or self.goal_pos_tol <= 0:
             raise ValueError("time_limit and goal_pos_tol must be positive")
+        if not -1.0 < self.partner_shift < 1.0:
+            raise ValueError(f"partner_shift must lie in (-1, 1), got {self.partner_shift}")
 
     @property
     def code(self) -> str:

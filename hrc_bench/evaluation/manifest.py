@@ -174,7 +174,10 @@ def build_manifest_v2(scenarios: str | list[str] | tuple[str, ...] = "all", spli
     by_key = {(p["model"], int(p["stratum"])): p for p in plist}
     lo = np.asarray(PERTURBATION_BOUNDS)
     out: list[EpisodeSpec] = []
+    from hrc_bench.scenario import load_scenario
+
     for i, sid in enumerate(resolve_scenarios(scenarios)):
+        spec = load_scenario(sid)
         for e in range(n):
             b, m = divmod(e, n_b)
             model = models[m]
@@ -187,7 +190,8 @@ def build_manifest_v2(scenarios: str | list[str] | tuple[str, ...] = "all", spli
             env_seed, agent_seed = (int(x) for x in ss.generate_state(2, dtype=np.uint32))
             pert_ss, param_ss = ss.spawn(2)
             pert = np.random.default_rng(pert_ss).uniform(-lo, lo)
-            params = splits.draw_params(model, split, stratum, np.random.default_rng(param_ss), registry)
+            params = splits.draw_params(model, split, stratum, np.random.default_rng(param_ss), registry,
+                                        scenario=spec)
             out.append(EpisodeSpec(index=i * n + e, scenario_id=sid, episode=e,
                                    partner={"id": p["id"], "model": model, "stratum": stratum, "params": params},
                                    seed=env_seed, agent_seed=agent_seed,

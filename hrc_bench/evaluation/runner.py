@@ -63,6 +63,7 @@ class EvalConfig:
     train_seed: int | None = None            #: the checkpoint's training seed (leaderboard IQM)
     protocol: str | None = None              #: "v1" or "v2"; None: the split's (manifest.protocol_of)
     profile: str = "eval"                    #: fidelity profile of the env (env/config.py PROFILES; board: eval)
+    amend: bool = False                      #: resume into a folder whose manifest changed (:func:`spec_matches`)
 
     def resolved(self) -> "EvalConfig":
         if self.backend not in ("local", "ray"):
@@ -259,10 +260,32 @@ class InProcess:
 
 
 # --------------------------------------------------------------------------------------------- evaluate
-def _lock(cfg: EvalConfig, digest: str, agent_id: str) -> dict:
-    """What must match for a run to resume into an existing output folder."""
+def spec_matches(entry: dict, spec: EpisodeSpec) -> bool:
+    """Whether a logged episode is the episode ``spec`` describes: same scenario, episode number, seeds,
+    start perturbation, partner id and drawn partner parameters (read from the entry's ``env_describe``).
+
+    This is what ``--amend`` keeps when a run resumes into a folder whose manifest changed (a recalibrated
+    partner range, docs/PARTNERS.md): with the same agent, checkpoint and behaviour digest (the lock checks
+    them) such an episode would play again bit for bit on this CPU, so only the changed ones are played. An
+    entry logged as an error, or without ``env_describe``, never matches."""
+    if entry.get("error") is not None:
+        return False
+    params = ((entry.get("env_describe") or {}).get("partner") or {}).get("params")
+    if params is None:
+        return False
+    same = (entry.get("scenario_id") == spec.scenario_id and int(entry.get("episode", -1)) == spec.episode
+            and int(entry.get("seed", -1)) == spec.seed and int(entry.get("agent_seed", -1)) == spec.agent_seed
+            and entry.get("partner_id") == spec.partner_id
+            and [round(float(x), 6) for x in entry.get("start_perturbation", ())]
+            == [round(float(x), 6) for x in spec.start_perturbation])
+    return same and all(json.dumps(params.get(k)) == json.dumps(v) for k, v in spec.partner.get("params", {}).items())
+
+
+def _lock(cfg: EvalConfig, digest: str, agent_id: str, behaviour: str) -> dict:
+    """What must match for a run to resume into an existing output folder (``behaviour_digest``: where the
+    folder's lock has it; folders made before it was locked take it on their next resume)."""
     lock = {"agent": cfg.agent, "agent_id": agent_id, "checkpoint_sha256": file_sha256(cfg.checkpoint),
-            "anchors": cfg.anchors, "split": cfg.split, "manifest_digest": digest}
+            "anchors": cfg.anchors, "split": cfg.split, "manifest_digest": digest, "behaviour_digest": behaviour}
     if cfg.profile != "eval":          # (absent for eval, so the run folders made before profiles still resume)
         lock["profile"] = cfg.profile
     return lock
@@ -311,24 +334,35 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     agent_info = records.agent_info(cfg, agent)
     source = records.git_commit()   # the code this process imported; edits made while it runs are not in it
     records.installed_engine_digest()  # hashed now (cached for the process), for the same reason
-    records.installed_behaviour_digest()   # the canonical rollouts, run now (~8 s, or read from the cache)
+    behaviour = records.installed_behaviour_digest()   # the canonical rollouts, run now (~8 s, or the cache)
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    lock = _lock(cfg, digest, agent_info["id"])
+    lock = _lock(cfg, digest, agent_info["id"], behaviour)
     lock_path = out / "run.json"
+    amended = False
     if lock_path.exists():
         old = json.loads(lock_path.read_text())
-        diff = sorted(k for k in lock if old.get(k) != lock[k])
-        if diff:
-            raise ResultFileError(f"{out} holds a different run (differs in {', '.join(diff)}); "
+        diff = sorted(k for k in lock if old.get(k) != lock[k] and not (k == "behaviour_digest" and k not in old))
+        if cfg.amend and diff == ["manifest_digest"]:
+            amended = True
+            lock["amended_from"] = list(old.get("amended_from", [])) + [old["manifest_digest"]]
+            atomic_write_json(lock_path, lock)
+        elif diff:
+            hint = (" (--amend keeps the episodes the new manifest did not change)" if diff == ["manifest_digest"]
+                    else "")
+            raise ResultFileError(f"{out} holds a different run (differs in {', '.join(diff)}){hint}; "
                                   f"use another --out or delete that folder")
+        elif "behaviour_digest" not in old:
+            atomic_write_json(lock_path, {**old, "behaviour_digest": lock["behaviour_digest"]})
     else:
         atomic_write_json(lock_path, lock)
 
     log = EpisodeLog(out / "episodes.jsonl")
     logged = log.read()
     done = {i for i, e in logged.items() if i < len(manifest) and (e.get("error") is None or not cfg.retry_errors)}
+    if amended:
+        done = {i for i in done if spec_matches(logged[i], manifest[i])}
     if cfg.replays:   # an episode logged without its replay (a run first made without --replays) is played again
         from hrc_bench.evaluation.episode import episode_key
         from hrc_bench.evaluation.replay import SUFFIX

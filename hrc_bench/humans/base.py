@@ -64,10 +64,23 @@ class ParamRange:
         if self.harder not in ("high", "low"):
             raise ValueError(f"ParamRange.harder must be 'high' or 'low', got {self.harder!r}")
 
-    def interval(self, ood: bool = False, stratum: int | None = None, strata: int = 1) -> tuple[float, float]:
+    def interval(self, ood: bool = False, stratum: int | None = None, strata: int = 1,
+                 shift: float = 0.0) -> tuple[float, float]:
         """The interval a draw comes from: the id or ood range, or its ``stratum``-th of ``strata`` equal
-        parts counted from the easy end (stratum 0 = easiest)."""
+        parts counted from the easy end (stratum 0 = easiest).
+
+        shift: in (-1, 1), moves the draws within the range before it is cut into strata: ``shift`` > 0
+            keeps its hardest ``1 - shift`` (0.4: the hardest 60 %), ``shift`` < 0 its easiest ``1 + shift``;
+            the draw never leaves the declared range (protocol v2's calibration per scenario and category,
+            :func:`hrc_bench.humans.splits.difficulty_shift`)."""
         lo, hi = self.ood if ood else self.id
+        if not -1.0 < shift < 1.0:
+            raise ValueError(f"ParamRange shift must lie in (-1, 1), got {shift}")
+        cut = abs(shift) * (hi - lo)
+        if (shift > 0) == (self.harder == "high"):    # keep the upper part
+            lo = lo + cut
+        else:                                          # keep the lower part
+            hi = hi - cut
         if stratum is None:
             return lo, hi
         if not 0 <= stratum < strata:
@@ -76,9 +89,10 @@ class ParamRange:
         w = (hi - lo) / strata
         return lo + k * w, lo + (k + 1) * w
 
-    def draw(self, rng: np.random.Generator, ood: bool = False, stratum: int | None = None, strata: int = 1):
+    def draw(self, rng: np.random.Generator, ood: bool = False, stratum: int | None = None, strata: int = 1,
+             shift: float = 0.0):
         """One value (rounded to 4 decimals), or ``(x, x + width)`` for a tuple-valued parameter."""
-        x = round(float(rng.uniform(*self.interval(ood, stratum, strata))), 4)
+        x = round(float(rng.uniform(*self.interval(ood, stratum, strata, shift))), 4)
         return (x, round(x + self.width, 4)) if self.width is not None else x
 
 
@@ -127,6 +141,8 @@ class PartnerModel(Protocol):
     # Optional, for protocol v2 (hrc_bench.humans.splits): class attributes
     #   RANGES: dict[str, ParamRange]   where each parameter is drawn from, per split
     #   DIFFICULTY: str                 the key of RANGES that sets how hard the partner is
+    #   CATEGORY_SHIFT: dict[str, float] per scenario category (OSP, SCT, SLH), how far its DIFFICULTY draw is
+    #                                   moved toward the hard end there (ParamRange.interval's shift; default 0)
     # A model that declares RANGES takes part in the train / test-id / test-ood splits with no engine edit.
     # Optional: ``intent(t: float) -> float | None``: the share of the nominal velocity (u_base's v_x, v_y, ω)
     # it means to walk at over the policy period starting at ``t`` [s] (its next act()), or None when that

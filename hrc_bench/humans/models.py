@@ -113,7 +113,8 @@ class Follower(_Model):
     id = "follower-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"damping": R(id=(30.0, 120.0), ood=(120.0, 180.0)), "mass": R(id=(15.0, 45.0), ood=(45.0, 70.0)),
-              "tolerance_n": R(id=(14.0, 30.0), ood=(30.0, 40.0), harder="low")}
+              "tolerance_n": R(id=(6.0, 30.0), ood=(30.0, 40.0), harder="low")}
+    CATEGORY_SHIFT = {"SCT": 0.5, "SLH": 0.5}   # carried, a follower is easy to lead: its hardest half there
 
     @dataclass
     class Params:
@@ -156,6 +157,7 @@ class RoleSwitch(_Model):
     RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low"),
               "damping": Follower.RANGES["damping"], "mass": Follower.RANGES["mass"],
               "tolerance_n": R(id=(10.0, 22.0), ood=(22.0, 30.0), harder="low")}
+    CATEGORY_SHIFT = {"SLH": 0.25}
 
     @dataclass
     class Params:
@@ -240,6 +242,7 @@ class Noisy(_Model):
     id = "noisy-v0"
     DIFFICULTY = "vel_std"
     RANGES = {"vel_std": R(id=(0.05, 0.30), ood=(0.30, 0.40)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
+    CATEGORY_SHIFT = {"OSP": 0.2, "SLH": 0.2}
 
     @dataclass
     class Params:
@@ -289,6 +292,7 @@ class Fatigued(_Model):
               "tolerance_n": R(id=(5.0, 18.0), ood=(18.0, 26.0), harder="low"),
               "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
               "drag": R(id=(0.0, 0.9), ood=(0.9, 1.0))}
+    CATEGORY_SHIFT = {"OSP": 0.3}
 
     @dataclass
     class Params:

@@ -8,7 +8,9 @@ Protocol v2 (``"train"``, ``"test-id"``, ``"test-ood"``): every registered partn
 ``RANGES`` (``{param: ParamRange}``) and ``DIFFICULTY`` takes part — a third-party plugin included, with no
 edit here. ``v2_partners(split)`` lists the split's partners: each model × ``STRATA`` difficulty strata
 (stratum 0 the easiest third of the difficulty parameter's range); ``draw_params`` draws one episode's
-parameters for one of them (train and test-id from the id ranges, test-ood from the ood ranges). The
+parameters for one of them (train and test-id from the id ranges, test-ood from the ood ranges), its
+difficulty moved toward the hard (or easy) end of its range by the scenario's ``partner_shift`` and the
+model's ``CATEGORY_SHIFT`` (:func:`difficulty_shift`; the calibration of docs/PARTNERS.md). The
 manifest (hrc_bench/evaluation/manifest.py) seeds the draws, so train and test-id differ by seed only.
 Every result records the partner's id, model and drawn parameters.
 """
@@ -90,16 +92,37 @@ def v2_partners(split: str) -> list[dict]:
     return [{"id": f"{m}-{split}-{k}", "model": m, "stratum": k} for m in sorted(v2_models()) for k in range(STRATA)]
 
 
-def draw_params(model: str, split: str, stratum: int, rng: np.random.Generator, registry: dict | None = None) -> dict:
+MAX_SHIFT = 0.9
+"""The largest |difficulty shift| :func:`difficulty_shift` gives (a draw keeps at least 10 % of its range)."""
+
+
+def difficulty_shift(cls: type, scenario) -> float:
+    """How far ``cls``'s difficulty draw is moved toward the hard end on ``scenario`` (a ScenarioSpec, or
+    None: 0): the scenario's ``partner_shift`` plus the model's ``CATEGORY_SHIFT`` for the scenario's
+    category, clipped to ±``MAX_SHIFT``. This is protocol v2's calibration (docs/PARTNERS.md): a scenario
+    that is easy for every partner draws harder partners, a model that is easy on one kind of object draws
+    harder there, always within the model's declared range."""
+    if scenario is None:
+        return 0.0
+    s = float(getattr(scenario, "partner_shift", 0.0)) + float(getattr(cls, "CATEGORY_SHIFT", {}).get(scenario.category, 0.0))
+    return float(np.clip(s, -MAX_SHIFT, MAX_SHIFT))
+
+
+def draw_params(model: str, split: str, stratum: int, rng: np.random.Generator, registry: dict | None = None,
+                scenario=None) -> dict:
     """One episode's parameters for ``model``'s ``stratum`` in ``split``: every declared parameter drawn
     uniformly from its id range (train, test-id) or ood range (test-ood); the difficulty parameter from
-    the stratum's third of that range. ``registry``: a :func:`v2_models` result to reuse (reading the
-    entry points costs ~10 ms)."""
+    the stratum's third of that range, moved by :func:`difficulty_shift` for ``scenario`` (a ScenarioSpec;
+    None: not moved). ``registry``: a :func:`v2_models` result to reuse (reading the entry points costs
+    ~10 ms)."""
     _check_v2(split)
     cls = (registry if registry is not None else v2_models())[model]
     ood = split == "test-ood"
+    shift = difficulty_shift(cls, scenario)
     out = {}
     for name, r in sorted(cls.RANGES.items()):
-        k = stratum if name == cls.DIFFICULTY else None
-        out[name] = r.draw(rng, ood=ood, stratum=k, strata=STRATA)
+        if name == cls.DIFFICULTY:
+            out[name] = r.draw(rng, ood=ood, stratum=stratum, strata=STRATA, shift=shift)
+        else:
+            out[name] = r.draw(rng, ood=ood)
     return out
