@@ -267,7 +267,9 @@ def spec_matches(entry: dict, spec: EpisodeSpec) -> bool:
     This is what ``--amend`` keeps when a run resumes into a folder whose manifest changed (a recalibrated
     partner range, docs/PARTNERS.md): with the same agent, checkpoint and behaviour digest (the lock checks
     them) such an episode would play again bit for bit on this CPU, so only the changed ones are played. An
-    entry logged as an error, or without ``env_describe``, never matches."""
+    entry logged as an error, or without ``env_describe`` (a worker logs it with the first episode of each
+    env it builds; protocol v2 builds one per episode, since every episode draws its own partner), never
+    matches: it is played again."""
     if entry.get("error") is not None:
         return False
     params = ((entry.get("env_describe") or {}).get("partner") or {}).get("params")

@@ -146,3 +146,39 @@ def test_with_a_follower_that_lets_go_it_regulates_the_internal_force_and_speeds
     st.update(object_kind="box", internal_force=60.0)
     other.observe_privileged(st)
     assert not other.act(obs())["g1"].any()
+
+
+def test_a_fatigued_partner_is_pulled_along_faster_than_it_means_only_under_its_tolerance():
+    """privileged-v3: with a tiring partner that lets go above T, the G1 walks at least at the partner's
+    intent, faster by at most pull_accel per second while the internal force stays below gentle·T, and back
+    to the intent when the force is high; a fatigued partner that never lets go is matched as before."""
+    from hrc_bench_agents.privileged import M
+    u = np.zeros(11)
+    u[0] = 0.3
+    agent = PrivilegedReference(gentle=0.7, force_gain=0.01, pull_accel=0.02)
+    agent.reset(0)
+    agent.observe_partner({"model": "fatigued", "params": {"tolerance_n": 10.0}})
+
+    def speed(f_int, intent=0.2):
+        st = state(u=u, intent=intent)
+        st.update(internal_force=f_int)
+        agent.observe_privileged(st)
+        return u[0] + M[0] * float(agent.act(obs())["g1"][0])
+
+    v = [speed(0.0) for _ in range(3)]
+    assert v[0] == pytest.approx(0.2 * 0.3 + 0.02 * 0.5, rel=1e-4)    # its pace, plus one accel-limited step
+    assert v[2] - v[1] == pytest.approx(0.01, rel=1e-3)
+    assert speed(6.0) - v[2] == pytest.approx(0.01 * (7.0 - 6.0) * 0.5, rel=1e-3)   # near gentle·T: slower gain
+    for _ in range(50):
+        high = speed(30.0)
+    assert high == pytest.approx(0.2 * 0.3, rel=1e-4)                # pulled hard: back to the partner's pace
+    for _ in range(200):
+        top = speed(0.0)
+    assert top == pytest.approx(0.3, rel=1e-4)                       # never past the plan's pace
+    plain = PrivilegedReference()
+    plain.reset(0)
+    plain.observe_partner({"model": "fatigued", "params": {}})
+    st = state(u=u, intent=0.2)
+    st.update(internal_force=0.0)
+    plain.observe_privileged(st)
+    assert u[0] + M[0] * float(plain.act(obs())["g1"][0]) == pytest.approx(0.06, rel=1e-4)

@@ -201,3 +201,46 @@ def test_an_env_without_privileged_state_is_a_clear_error_for_an_agent_that_read
     res = evaluate(cfg, env_factory=factory, partners=PARTNERS, progress=False)
     errs = [e["error"] for e in res.record["episodes"]]
     assert all(e and "privileged_state()" in e and "Bare" in e for e in errs)
+
+
+def test_amend_plays_only_the_episodes_a_changed_manifest_changed(tmp_path):
+    """A recalibrated partner (new drawn parameters) changes some manifest entries: a plain resume refuses
+    the folder and names --amend; with amend=True the unchanged episodes are kept from the log and only
+    the changed ones are played, and the lock records the manifest it was amended from."""
+    from hrc_bench.errors import ResultFileError
+    cfg = EvalConfig(agent="_eval_fakes:ZeroAgent", scenarios="S11", episodes=3, workers=0, out=str(tmp_path / "r"))
+    first = evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+    assert first.ran == 3
+    changed = [dict(p, params={"pause": 0.9}) if p["model"] == "hesitant" else p for p in PARTNERS]
+    with pytest.raises(ResultFileError, match="--amend"):
+        evaluate(cfg, env_factory=FakeEnvFactory(), partners=changed, progress=False)
+    import dataclasses
+    again = evaluate(dataclasses.replace(cfg, amend=True), env_factory=FakeEnvFactory(), partners=changed,
+                     progress=False)
+    assert (again.ran, again.skipped) == (1, 2)              # one episode per partner: hesitant's changed
+    from hrc_bench.evaluation.log import EpisodeLog
+    logged = EpisodeLog(tmp_path / "r" / "episodes.jsonl").read()
+    assert [e["env_describe"]["partner"]["params"] for e in logged.values()
+            if e["partner_id"].startswith("hesitant")] == [{"pause": 0.9}]
+    lock = json.loads((tmp_path / "r" / "run.json").read_text())
+    assert lock["amended_from"] == [first.record["manifest"]["digest"]]
+    assert lock["manifest_digest"] == again.record["manifest"]["digest"] != first.record["manifest"]["digest"]
+    assert evaluate(dataclasses.replace(cfg, amend=True), env_factory=FakeEnvFactory(), partners=changed,
+                    progress=False).ran == 0                 # amended once, it resumes like any run
+
+
+def test_spec_matches_compares_seeds_perturbation_and_drawn_parameters():
+    from hrc_bench.evaluation.manifest import EpisodeSpec
+    from hrc_bench.evaluation.runner import spec_matches
+    spec = EpisodeSpec(index=3, scenario_id="HRC-S11-v0", episode=3, seed=11, agent_seed=12,
+                       partner={"id": "leader-test-id-0", "model": "leader", "params": {"ramp_s": 1.5}},
+                       start_perturbation=(0.01, -0.02, 0.003))
+    entry = {"scenario_id": "HRC-S11-v0", "episode": 3, "seed": 11, "agent_seed": 12, "error": None,
+             "partner_id": "leader-test-id-0", "start_perturbation": [0.01, -0.02, 0.003],
+             "env_describe": {"partner": {"params": {"ramp_s": 1.5, "gain": 0.8}}}}   # defaults beside the draw
+    assert spec_matches(entry, spec)
+    for key, value in (("seed", 13), ("agent_seed", 1), ("episode", 4), ("error", "boom"),
+                       ("start_perturbation", [0.01, -0.02, 0.004]), ("env_describe", {})):
+        assert not spec_matches({**entry, key: value}, spec), key
+    other = {**entry, "env_describe": {"partner": {"params": {"ramp_s": 1.6}}}}
+    assert not spec_matches(other, spec)

@@ -101,3 +101,59 @@ def test_a_planted_pause_yields_less_to_the_pull():
 
     yielding, planted = human_travel(0.0), human_travel(1.0)
     assert planted < yielding - 0.05, (planted, yielding)
+
+
+def test_a_difficulty_shift_keeps_the_hard_or_easy_part_of_the_range():
+    up, down = ParamRange(id=(0.0, 10.0), ood=(10.0, 12.0)), ParamRange(id=(0.0, 10.0), ood=(10.0, 12.0), harder="low")
+    assert up.interval(shift=0.0) == (0.0, 10.0) and down.interval(shift=0.0) == (0.0, 10.0)
+    assert up.interval(shift=0.4) == pytest.approx((4.0, 10.0))          # harder: high values
+    assert down.interval(shift=0.4) == pytest.approx((0.0, 6.0))         # harder: low values
+    assert up.interval(shift=-0.5) == pytest.approx((0.0, 5.0))
+    assert down.interval(shift=-0.5) == pytest.approx((5.0, 10.0))
+    assert up.interval(ood=True, shift=0.5) == pytest.approx((11.0, 12.0))
+    # strata cut the shifted range, easiest first
+    cuts = [x for k in range(3) for x in down.interval(stratum=k, strata=3, shift=0.4)]
+    assert cuts == pytest.approx([4, 6, 2, 4, 0, 2])
+    for bad in (1.0, -1.0, 1.5):
+        with pytest.raises(ValueError, match="shift"):
+            up.interval(shift=bad)
+
+
+def test_the_shift_adds_the_scenarios_and_the_models_category_and_moves_the_difficulty_only():
+    import dataclasses
+
+    from hrc_bench.scenario import load_scenario
+    s11 = load_scenario("HRC-S11-v0")
+
+    class Picky(models.Leader):
+        DIFFICULTY = "tolerance_n"
+        RANGES = {"tolerance_n": ParamRange(id=(0.0, 10.0), ood=(10.0, 12.0), harder="low"),
+                  "ramp_s": ParamRange(id=(1.0, 2.0), ood=(2.0, 3.0))}
+        CATEGORY_SHIFT = {"OSP": 0.5}
+
+    assert splits.difficulty_shift(Picky, None) == 0.0
+    assert splits.difficulty_shift(Picky, s11) == pytest.approx(0.5)
+    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.2)) == pytest.approx(0.7)
+    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.8)) == splits.MAX_SHIFT
+    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, category="SCT", partner_shift=-0.3)) == pytest.approx(-0.3)
+    reg = {"picky": Picky}
+    plain = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg)
+    moved = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg, scenario=s11)
+    assert moved["ramp_s"] == plain["ramp_s"]                        # the other parameters draw as before
+    # stratum 0 is the easiest third: of (0, 10) without the shift, of its hardest half (0, 5) with it
+    assert 20 / 3 <= plain["tolerance_n"] <= 10.0 and 5 / 3 * 2 <= moved["tolerance_n"] <= 5.0
+    with pytest.raises(ValueError, match="partner_shift"):
+        dataclasses.replace(s11, partner_shift=1.0)
+
+
+def test_a_scenario_without_a_shift_keeps_its_manifest():
+    """The calibration moves only the draws it names: S11 has no partner_shift, so its follower episodes
+    change (the follower's range and CATEGORY_SHIFT did) but its leader episodes draw as with no scenario."""
+    from hrc_bench.evaluation.manifest import build_manifest_v2
+    from hrc_bench.scenario import load_scenario
+    s11 = load_scenario("HRC-S11-v0")
+    assert s11.partner_shift == 0.0
+    for spec in build_manifest_v2("S11", "test-id", 7):
+        cls = splits.v2_models()[spec.partner["model"]]
+        if not getattr(cls, "CATEGORY_SHIFT", {}).get("OSP"):
+            assert splits.difficulty_shift(cls, s11) == 0.0
