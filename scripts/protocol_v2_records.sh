@@ -6,7 +6,7 @@
 #
 # Each entry AGENT:ANCHORS:SPLIT runs `hrc-bench evaluate --protocol v2` on all nine scenarios (567 episodes)
 # into ${OUT_ROOT:-runs/v2}/AGENT-ANCHORS-SPLIT/, resuming from its episode log. Interrupt it at any point and
-# run the same line again: finished episodes are kept. Cost on a 2-core AMD EPYC: ~15 episodes/min on 2
+# run the same line again: finished episodes are kept (a finished folder costs the ~10 s of loading the agent). Cost on a 2-core AMD EPYC: ~15 episodes/min on 2
 # workers, ~40 min per entry (failures end early, so an easy partner costs more). Submit each finished
 # record with `hrc-bench submit runs/v2/AGENT-ANCHORS-SPLIT`.
 set -euo pipefail
@@ -19,11 +19,8 @@ entries=("$@")
 for entry in "${entries[@]}"; do
     IFS=: read -r agent anchors split <<<"$entry"
     out="$OUT_ROOT/${agent}-${anchors}-${split}"
-    if [[ -f "$out/result.json" ]] && python -c "import json,sys; sys.exit(0 if json.load(open('$out/result.json')).get('complete') else 1)"; then
-        echo "== $entry: done ($out/result.json)"
-        continue
-    fi
     echo "== $entry → $out ($(date -u +%H:%M))"
+    # --amend: a folder made under an earlier calibration keeps the episodes the new manifest did not change
     hrc-bench evaluate --agent "$agent" --anchors "$anchors" --protocol v2 --split "$split" --workers "$WORKERS" \
-        --out "$out" --no-progress
+        --out "$out" --no-progress --amend
 done

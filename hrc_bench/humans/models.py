@@ -157,7 +157,6 @@ class RoleSwitch(_Model):
     RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low"),
               "damping": Follower.RANGES["damping"], "mass": Follower.RANGES["mass"],
               "tolerance_n": R(id=(10.0, 22.0), ood=(22.0, 30.0), harder="low")}
-    CATEGORY_SHIFT = {"SLH": 0.25}
 
     @dataclass
     class Params:
@@ -242,7 +241,6 @@ class Noisy(_Model):
     id = "noisy-v0"
     DIFFICULTY = "vel_std"
     RANGES = {"vel_std": R(id=(0.05, 0.30), ood=(0.30, 0.40)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
-    CATEGORY_SHIFT = {"OSP": 0.2, "SLH": 0.2}
 
     @dataclass
     class Params:
