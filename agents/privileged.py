@@ -33,6 +33,12 @@ controller it adds two residuals to the G1's command (u = u_base + M·a, ``Actio
   least at f, faster while the internal force of the last period stays below ``gentle``·T: the same
   integral as for a follower (:meth:`pull_share`), speeding up by at most ``pull_accel`` per second.
 
+- **Meeting a role-switch partner that starts to follow** (privileged-v3): its follower phases start from
+  rest, so the G1 drops at once to the speed at which such a follower, walking steadily, feels ``gentle``·T
+  (:meth:`follower_cap`) instead of braking by the integral over the 1 s the partner's patience lasts (a
+  one-off probe on 45 role-switch test-id episodes of S11, S13 and S31–S33: 42 won, against 37 by
+  privileged-v2 on nearly the same draws).
+
 It reads only the privileged state (and the partner's identity), which no contestant gets; without it
 (``observe_privileged`` not called) it is robot-script. ``privileged-v0`` had a "wait for a stopped partner" rule on the measured partner velocity
 instead (off, it cost balance: docs/experiments/v2probe-privileged-wait-test-id-21.json).
@@ -60,15 +66,16 @@ class PrivilegedReference:
     def __init__(self, checkpoint: str | None = None, kp: float = 1.0, ki: float = 0.5, i_max: float = 0.4,
                  v_max: float = 0.2, dt: float = 0.5, match: float = 1.0, b_ref: float = 30.0,
                  lead_max: float = 1.8, gentle: float = 0.7, v_min: float = 0.08, accel_share: float = 0.2,
-                 force_gain: float = 0.01, pull_accel: float = 0.02):
+                 force_gain: float = 0.01, pull_accel: float = 0.02, cap: bool = True):
         self.kp, self.ki, self.i_max, self.v_max = float(kp), float(ki), float(i_max), float(v_max)
         self.dt, self.match, self.b_ref, self.lead_max = float(dt), float(match), float(b_ref), float(lead_max)
         self.gentle, self.v_min, self.accel_share = float(gentle), float(v_min), float(accel_share)
-        self.force_gain, self.pull_accel = float(force_gain), float(pull_accel)
+        self.force_gain, self.pull_accel, self.cap = float(force_gain), float(pull_accel), bool(cap)
         self.config = {"kp_1_s": self.kp, "ki_1_s2": self.ki, "i_max_m_s": self.i_max, "v_max_m_s": self.v_max,
                        "dt_s": self.dt, "match": self.match, "b_ref_n_s_m": self.b_ref, "lead_max": self.lead_max,
                        "gentle": self.gentle, "v_min_m_s": self.v_min, "accel_share": self.accel_share,
-                       "force_gain_m_s2_n": self.force_gain, "pull_accel_m_s2": self.pull_accel}
+                       "force_gain_m_s2_n": self.force_gain, "pull_accel_m_s2": self.pull_accel,
+                       "follower_cap": self.cap}
         self.speed = 0.0
         self.partner: dict = {}
         self.state: dict | None = None
@@ -117,9 +124,24 @@ class PrivilegedReference:
             self.speed = share * speed_nom
             return share
         f = abs(float(internal_force or 0.0))
+        cap = self.cap and self.partner.get("model") == "role-switch"
+        if cap:                  # never faster than a follower of damping b can walk feeling gentle·T
+            self.speed = min(self.speed, self.follower_cap(float(tol)))
         dv = min(self.force_gain * (self.gentle * float(tol) - f), self.accel_share * float(tol) / m) * self.dt
         self.speed = float(np.clip(self.speed + dv, self.v_min, max(self.v_min, share * speed_nom)))
+        if cap:
+            self.speed = max(self.v_min, min(self.speed, self.follower_cap(float(tol))))
         return self.speed / speed_nom
+
+    def follower_cap(self, tol: float) -> float:
+        """The speed [m/s] at which the partner's follower behaviour, walking steadily, feels ``gentle``·T:
+        follower-v0 walks at v = (F − deadband) / b, so v = (``gentle``·T − deadband) / b for its known damping
+        b (the model's default where the parameters do not say); at least ``v_min``. Only for a role-switch
+        partner: when it starts to follow it stands still, so walking on at a leader's pace squeezes it at
+        once, and it leads again soon; a follower is led from rest by the integral alone (capped, 4 of the
+        first 4 S21 follower episodes tried timed out at 45 s, a one-off probe)."""
+        par, d = self.partner.get("params") or {}, Follower.Params()
+        return max(self.v_min, (self.gentle * tol - float(par.get("deadband", d.deadband))) / float(par.get("damping", d.damping)))
 
     def pull_share(self, intent: float, speed_nom: float, internal_force: float | None) -> float:
         """The share of the nominal planar speed ``speed_nom`` [m/s] to walk at with a partner that means to

@@ -102,9 +102,9 @@ class ScenarioSpec:
     yaw_matters: bool = field(default=False)
     partner_shift: float = 0.0
     """Protocol v2's calibration of this scenario, in (-1, 1): every partner model's difficulty draw is moved
-    this far toward the hard end of its range here (negative: toward the easy end), added to the model's
-    own ``CATEGORY_SHIFT`` (hrc_bench/humans/splits.py ``difficulty_shift``; docs/PARTNERS.md). Protocol v1
-    does not read it."""
+    this far toward the hard end of its range here (negative: toward the easy end), within the range the
+    model declares for this scenario's category (hrc_bench/humans/splits.py ``difficulty_shift``;
+    docs/PARTNERS.md). Protocol v1 does not read it."""
 
     def __post_init__(self):
         m = ID_PATTERN.match(self.id)

@@ -7,7 +7,7 @@ the G1, SPEC.md §3: u = u_base + M·a), so a scripted partner and a learned MAR
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -48,12 +48,16 @@ class ParamRange:
     harder: ``"high"`` or ``"low"``: which end of the range makes the partner harder to work with; the
         difficulty parameter of a model (its ``DIFFICULTY``) is drawn stratified in that order.
     width: for a tuple-valued parameter (a duration range), a draw x becomes ``(x, x + width)``.
+    by_category: ``{category: (lo, hi)}``, the ``id`` range on scenarios of that category (OSP, SCT, SLH),
+        a part of ``id``: where the parameter's difficulty lies for that kind of object (a follower is
+        easier to lead when the load is carried than when it is pushed). ``ood`` is the same everywhere.
     """
 
     id: tuple[float, float]
     ood: tuple[float, float]
     harder: str = "high"
     width: float | None = None
+    by_category: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for name, (lo, hi) in (("id", self.id), ("ood", self.ood)):
@@ -63,17 +67,21 @@ class ParamRange:
             raise ValueError(f"ParamRange: ood {self.ood} overlaps id {self.id}")
         if self.harder not in ("high", "low"):
             raise ValueError(f"ParamRange.harder must be 'high' or 'low', got {self.harder!r}")
+        for cat, (lo, hi) in self.by_category.items():
+            if not (self.id[0] <= lo < hi <= self.id[1]):
+                raise ValueError(f"ParamRange.by_category[{cat!r}] = {(lo, hi)} must be a part of id {self.id}")
 
     def interval(self, ood: bool = False, stratum: int | None = None, strata: int = 1,
-                 shift: float = 0.0) -> tuple[float, float]:
-        """The interval a draw comes from: the id or ood range, or its ``stratum``-th of ``strata`` equal
-        parts counted from the easy end (stratum 0 = easiest).
+                 shift: float = 0.0, category: str | None = None) -> tuple[float, float]:
+        """The interval a draw comes from: the id range (``by_category``'s for ``category`` where it has one)
+        or the ood range, or its ``stratum``-th of ``strata`` equal parts counted from the easy end (stratum
+        0 = easiest).
 
         shift: in (-1, 1), moves the draws within the range before it is cut into strata: ``shift`` > 0
             keeps its hardest ``1 - shift`` (0.4: the hardest 60 %), ``shift`` < 0 its easiest ``1 + shift``;
             the draw never leaves the declared range (protocol v2's calibration per scenario and category,
             :func:`hrc_bench.humans.splits.difficulty_shift`)."""
-        lo, hi = self.ood if ood else self.id
+        lo, hi = self.ood if ood else self.by_category.get(category, self.id)
         if not -1.0 < shift < 1.0:
             raise ValueError(f"ParamRange shift must lie in (-1, 1), got {shift}")
         cut = abs(shift) * (hi - lo)
@@ -90,9 +98,9 @@ class ParamRange:
         return lo + k * w, lo + (k + 1) * w
 
     def draw(self, rng: np.random.Generator, ood: bool = False, stratum: int | None = None, strata: int = 1,
-             shift: float = 0.0):
+             shift: float = 0.0, category: str | None = None):
         """One value (rounded to 4 decimals), or ``(x, x + width)`` for a tuple-valued parameter."""
-        x = round(float(rng.uniform(*self.interval(ood, stratum, strata, shift))), 4)
+        x = round(float(rng.uniform(*self.interval(ood, stratum, strata, shift, category))), 4)
         return (x, round(x + self.width, 4)) if self.width is not None else x
 
 
@@ -141,8 +149,6 @@ class PartnerModel(Protocol):
     # Optional, for protocol v2 (hrc_bench.humans.splits): class attributes
     #   RANGES: dict[str, ParamRange]   where each parameter is drawn from, per split
     #   DIFFICULTY: str                 the key of RANGES that sets how hard the partner is
-    #   CATEGORY_SHIFT: dict[str, float] per scenario category (OSP, SCT, SLH), how far its DIFFICULTY draw is
-    #                                   moved toward the hard end there (ParamRange.interval's shift; default 0)
     # A model that declares RANGES takes part in the train / test-id / test-ood splits with no engine edit.
     # Optional: ``intent(t: float) -> float | None``: the share of the nominal velocity (u_base's v_x, v_y, ω)
     # it means to walk at over the policy period starting at ``t`` [s] (its next act()), or None when that

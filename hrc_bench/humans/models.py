@@ -113,8 +113,8 @@ class Follower(_Model):
     id = "follower-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"damping": R(id=(30.0, 120.0), ood=(120.0, 180.0)), "mass": R(id=(15.0, 45.0), ood=(45.0, 70.0)),
-              "tolerance_n": R(id=(6.0, 30.0), ood=(30.0, 40.0), harder="low")}
-    CATEGORY_SHIFT = {"SCT": 0.5, "SLH": 0.5}   # carried, a follower is easy to lead: its hardest half there
+              "tolerance_n": R(id=(8.0, 30.0), ood=(30.0, 40.0), harder="low",    # calibrated: docs/PARTNERS.md
+                               by_category={"OSP": (12.0, 30.0), "SCT": (12.0, 24.0), "SLH": (8.0, 16.0)})}
 
     @dataclass
     class Params:
@@ -156,7 +156,8 @@ class RoleSwitch(_Model):
     DIFFICULTY = "tolerance_n"
     RANGES = {"mean_switch_s": R(id=(2.0, 10.0), ood=(0.8, 2.0), harder="low"),
               "damping": Follower.RANGES["damping"], "mass": Follower.RANGES["mass"],
-              "tolerance_n": R(id=(10.0, 22.0), ood=(22.0, 30.0), harder="low")}
+              "tolerance_n": R(id=(8.0, 22.0), ood=(22.0, 30.0), harder="low",
+                               by_category={"OSP": (10.0, 22.0), "SCT": (10.0, 22.0), "SLH": (8.0, 14.0)})}
 
     @dataclass
     class Params:
@@ -287,10 +288,9 @@ class Fatigued(_Model):
     id = "fatigued-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"min_speed": R(id=(0.15, 0.6), ood=(0.6, 0.8), harder="low"),
-              "tolerance_n": R(id=(5.0, 18.0), ood=(18.0, 26.0), harder="low"),
+              "tolerance_n": R(id=(5.0, 18.0), ood=(18.0, 26.0), harder="low", by_category={"OSP": (5.0, 14.0)}),
               "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
               "drag": R(id=(0.0, 0.9), ood=(0.9, 1.0))}
-    CATEGORY_SHIFT = {"OSP": 0.3}
 
     @dataclass
     class Params:

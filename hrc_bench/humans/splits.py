@@ -9,8 +9,9 @@ Protocol v2 (``"train"``, ``"test-id"``, ``"test-ood"``): every registered partn
 edit here. ``v2_partners(split)`` lists the split's partners: each model × ``STRATA`` difficulty strata
 (stratum 0 the easiest third of the difficulty parameter's range); ``draw_params`` draws one episode's
 parameters for one of them (train and test-id from the id ranges, test-ood from the ood ranges), its
-difficulty moved toward the hard (or easy) end of its range by the scenario's ``partner_shift`` and the
-model's ``CATEGORY_SHIFT`` (:func:`difficulty_shift`; the calibration of docs/PARTNERS.md). The
+difficulty moved toward the hard (or easy) end of its range by the scenario's ``partner_shift``
+(:func:`difficulty_shift`) and a range's own part for the scenario's category (``ParamRange.by_category``):
+the calibration of docs/PARTNERS.md. The
 manifest (hrc_bench/evaluation/manifest.py) seeds the draws, so train and test-id differ by seed only.
 Every result records the partner's id, model and drawn parameters.
 """
@@ -98,14 +99,12 @@ MAX_SHIFT = 0.9
 
 def difficulty_shift(cls: type, scenario) -> float:
     """How far ``cls``'s difficulty draw is moved toward the hard end on ``scenario`` (a ScenarioSpec, or
-    None: 0): the scenario's ``partner_shift`` plus the model's ``CATEGORY_SHIFT`` for the scenario's
-    category, clipped to ±``MAX_SHIFT``. This is protocol v2's calibration (docs/PARTNERS.md): a scenario
-    that is easy for every partner draws harder partners, a model that is easy on one kind of object draws
-    harder there, always within the model's declared range."""
+    None: 0): the scenario's ``partner_shift``, clipped to ±``MAX_SHIFT``. This is protocol v2's calibration
+    per scenario (docs/PARTNERS.md): a scenario that is easy for every partner draws harder partners, always
+    within each model's declared range (per category, ``ParamRange.by_category``)."""
     if scenario is None:
         return 0.0
-    s = float(getattr(scenario, "partner_shift", 0.0)) + float(getattr(cls, "CATEGORY_SHIFT", {}).get(scenario.category, 0.0))
-    return float(np.clip(s, -MAX_SHIFT, MAX_SHIFT))
+    return float(np.clip(float(getattr(scenario, "partner_shift", 0.0)), -MAX_SHIFT, MAX_SHIFT))
 
 
 def draw_params(model: str, split: str, stratum: int, rng: np.random.Generator, registry: dict | None = None,
@@ -113,16 +112,16 @@ def draw_params(model: str, split: str, stratum: int, rng: np.random.Generator, 
     """One episode's parameters for ``model``'s ``stratum`` in ``split``: every declared parameter drawn
     uniformly from its id range (train, test-id) or ood range (test-ood); the difficulty parameter from
     the stratum's third of that range, moved by :func:`difficulty_shift` for ``scenario`` (a ScenarioSpec;
-    None: not moved). ``registry``: a :func:`v2_models` result to reuse (reading the entry points costs
+    None: not moved); a range with a ``by_category`` entry for the scenario's category draws from that. ``registry``: a :func:`v2_models` result to reuse (reading the entry points costs
     ~10 ms)."""
     _check_v2(split)
     cls = (registry if registry is not None else v2_models())[model]
     ood = split == "test-ood"
-    shift = difficulty_shift(cls, scenario)
+    shift, cat = difficulty_shift(cls, scenario), getattr(scenario, "category", None)
     out = {}
     for name, r in sorted(cls.RANGES.items()):
         if name == cls.DIFFICULTY:
-            out[name] = r.draw(rng, ood=ood, stratum=stratum, strata=STRATA, shift=shift)
+            out[name] = r.draw(rng, ood=ood, stratum=stratum, strata=STRATA, shift=shift, category=cat)
         else:
-            out[name] = r.draw(rng, ood=ood)
+            out[name] = r.draw(rng, ood=ood, category=cat)
     return out

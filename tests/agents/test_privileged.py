@@ -119,7 +119,7 @@ def test_with_a_follower_that_lets_go_it_regulates_the_internal_force_and_speeds
     from hrc_bench_agents.privileged import M
     u = np.zeros(11)
     u[0] = 0.3
-    agent = PrivilegedReference(gentle=0.7, v_min=0.08, accel_share=0.2, force_gain=0.01)
+    agent = PrivilegedReference(gentle=0.7, v_min=0.08, accel_share=0.2, force_gain=0.01, cap=False)  # the law
     agent.reset(0)
     agent.observe_partner({"model": "follower", "params": {"tolerance_n": 20.0, "damping": 45.0, "mass": 40.0}})
 
@@ -182,3 +182,27 @@ def test_a_fatigued_partner_is_pulled_along_faster_than_it_means_only_under_its_
     st.update(internal_force=0.0)
     plain.observe_privileged(st)
     assert u[0] + M[0] * float(plain.act(obs())["g1"][0]) == pytest.approx(0.06, rel=1e-4)
+
+
+def test_a_follower_is_never_led_faster_than_it_walks_feeling_gentle_T():
+    """privileged-v3's cap: a follower of damping b walks at (F - deadband) / b, so the G1 walks at most at
+    (gentle·T - deadband) / b; a role-switch partner that starts to follow is met at that speed at once."""
+    from hrc_bench_agents.privileged import M
+    u = np.zeros(11)
+    u[0] = 0.3
+    agent = PrivilegedReference(gentle=0.7, v_min=0.05)
+    agent.reset(0)
+    agent.observe_partner({"model": "role-switch", "params": {"tolerance_n": 12.0, "damping": 60.0, "mass": 30.0}})
+    cap = (0.7 * 12.0 - 3.0) / 60.0
+    assert agent.follower_cap(12.0) == pytest.approx(cap)
+
+    def speed(intent, f_int=0.0):
+        st = state(u=u, intent=intent)
+        st.update(object_kind="box", internal_force=f_int)
+        agent.observe_privileged(st)
+        return u[0] + M[0] * float(agent.act(obs())["g1"][0])
+
+    assert speed(1.0) == pytest.approx(0.3)                # leading: at its pace
+    assert speed(None) == pytest.approx(cap)               # it follows now: down to the cap at once
+    assert max(speed(None) for _ in range(20)) == pytest.approx(cap)
+    assert agent.follower_cap(3.0) == 0.05                 # a tolerance below the deadband: v_min

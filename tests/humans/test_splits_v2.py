@@ -119,41 +119,36 @@ def test_a_difficulty_shift_keeps_the_hard_or_easy_part_of_the_range():
             up.interval(shift=bad)
 
 
-def test_the_shift_adds_the_scenarios_and_the_models_category_and_moves_the_difficulty_only():
+def test_a_range_per_category_and_the_scenarios_shift_set_the_difficulty_draw():
     import dataclasses
 
     from hrc_bench.scenario import load_scenario
-    s11 = load_scenario("HRC-S11-v0")
+    s11 = load_scenario("HRC-S11-v0")                                 # OSP, no shift of its own
 
     class Picky(models.Leader):
         DIFFICULTY = "tolerance_n"
-        RANGES = {"tolerance_n": ParamRange(id=(0.0, 10.0), ood=(10.0, 12.0), harder="low"),
+        RANGES = {"tolerance_n": ParamRange(id=(0.0, 10.0), ood=(10.0, 12.0), harder="low",
+                                            by_category={"OSP": (0.0, 5.0)}),
                   "ramp_s": ParamRange(id=(1.0, 2.0), ood=(2.0, 3.0))}
-        CATEGORY_SHIFT = {"OSP": 0.5}
 
-    assert splits.difficulty_shift(Picky, None) == 0.0
-    assert splits.difficulty_shift(Picky, s11) == pytest.approx(0.5)
-    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.2)) == pytest.approx(0.7)
-    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.8)) == splits.MAX_SHIFT
-    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, category="SCT", partner_shift=-0.3)) == pytest.approx(-0.3)
+    assert splits.difficulty_shift(Picky, None) == 0.0 == splits.difficulty_shift(Picky, s11)
+    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.2)) == pytest.approx(0.2)
+    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.95)) == splits.MAX_SHIFT
     reg = {"picky": Picky}
     plain = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg)
-    moved = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg, scenario=s11)
-    assert moved["ramp_s"] == plain["ramp_s"]                        # the other parameters draw as before
-    # stratum 0 is the easiest third: of (0, 10) without the shift, of its hardest half (0, 5) with it
-    assert 20 / 3 <= plain["tolerance_n"] <= 10.0 and 5 / 3 * 2 <= moved["tolerance_n"] <= 5.0
+    osp = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg, scenario=s11)
+    sct = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg,
+                             scenario=dataclasses.replace(s11, category="SCT"))
+    assert osp["ramp_s"] == plain["ramp_s"] == sct["ramp_s"]          # the other parameters draw as before
+    assert sct == plain                                               # no entry for SCT: the id range
+    # stratum 0 is the easiest third: of (0, 10) without a category, of the OSP part (0, 5) with it
+    assert 20 / 3 <= plain["tolerance_n"] <= 10.0 and 10 / 3 <= osp["tolerance_n"] <= 5.0
+    shifted = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg,
+                                 scenario=dataclasses.replace(s11, partner_shift=0.4))
+    assert 2.0 <= shifted["tolerance_n"] <= 3.0                       # the hardest 60 % of (0, 5), its easy third
+    ood = splits.draw_params("picky", "test-ood", 0, np.random.default_rng(5), reg, scenario=s11)
+    assert 10.0 <= ood["tolerance_n"] <= 12.0                         # ood is the same for every category
     with pytest.raises(ValueError, match="partner_shift"):
         dataclasses.replace(s11, partner_shift=1.0)
-
-
-def test_a_scenario_without_a_shift_keeps_its_manifest():
-    """The calibration moves only the draws it names: S11 has no partner_shift, so its follower episodes
-    change (the follower's range and CATEGORY_SHIFT did) but its leader episodes draw as with no scenario."""
-    from hrc_bench.evaluation.manifest import build_manifest_v2
-    from hrc_bench.scenario import load_scenario
-    s11 = load_scenario("HRC-S11-v0")
-    assert s11.partner_shift == 0.0
-    for spec in build_manifest_v2("S11", "test-id", 7):
-        cls = splits.v2_models()[spec.partner["model"]]
-        if not getattr(cls, "CATEGORY_SHIFT", {}).get("OSP"):
-            assert splits.difficulty_shift(cls, s11) == 0.0
+    with pytest.raises(ValueError, match="a part of id"):
+        ParamRange(id=(0.0, 10.0), ood=(10.0, 12.0), by_category={"SLH": (5.0, 11.0)})
