@@ -140,11 +140,33 @@ def training_tasks(scenarios, partners: list[dict], learners: tuple[str, ...],
             for k in range(len(scenarios) * len(partners))]
 
 
+V2_TRAIN_EPISODES = 630
+"""Protocol-v2 train tasks per scenario (ten 63-episode manifests' worth of partner draws)."""
+
+
+def v2_training_tasks(scenarios, learners: tuple[str, ...], weights: dict[str, int] | None = None,
+                      episodes: int = V2_TRAIN_EPISODES) -> list:
+    """(scenario, partner) tasks from the protocol-v2 ``train`` manifest: every registered partner model,
+    its parameters drawn per task as for evaluation (hrc_bench/humans/splits.py) with the train split's
+    seeds, which no test split shares; ordered episode-major, so consecutive tasks change the scenario.
+    ``weights`` repeats the tasks of some models; with a learned human the scenarios alone."""
+    from hrc_bench.evaluation.manifest import build_manifest_v2
+    specs = sorted(build_manifest_v2(list(scenarios), "train", episodes), key=lambda s: (s.episode, s.scenario_id))
+    if "human" in learners:     # no scripted partner acts: one placeholder per scenario, as training_tasks
+        return [(sid, dict(specs[0].partner)) for sid in scenarios]
+    weights = weights or {}
+    return [(s.scenario_id, dict(s.partner)) for s in specs for _ in range(int(weights.get(s.partner["model"], 1)))]
+
+
 def default_env_fns(cfg: TrainConfig) -> list:
     """``cfg.num_envs`` factories of :class:`TaskCycleEnv` over every scenario of ``cfg.scenarios`` and
-    every train-split partner: sub-env i takes tasks i, i + N, i + 2N, …"""
-    from hrc_bench.humans.splits import partners
-    tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights)
+    every train partner (``cfg.partner_protocol``: v1's train list, or v2's per-episode train draws,
+    :func:`v2_training_tasks`): sub-env i takes tasks i, i + N, i + 2N, …"""
+    if cfg.partner_protocol == "v2":
+        tasks = v2_training_tasks(tuple(cfg.scenarios), tuple(cfg.learners), cfg.partner_weights)
+    else:
+        from hrc_bench.humans.splits import partners
+        tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights)
     return [functools.partial(TaskCycleEnv, tasks, i, cfg.num_envs, cfg.anchors, tuple(cfg.learners), cfg.profile)
             for i in range(cfg.num_envs)]
 
@@ -165,7 +187,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="algorithm to train" if trainable else "algorithm to train (none: torch is missing)")
     parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS), metavar="ID",
                         help="scenario ids, cycled over the sub-envs (default: all nine)")
-    parser.add_argument("--steps", type=int, required=True, help="total environment steps (all sub-envs)")
+    parser.add_argument("--steps", type=int, default=None,
+                        help="total environment steps (all sub-envs); with --track, the track's budget")
+    parser.add_argument("--track", default=None, metavar="NAME",
+                        help="train on a fixed-budget track (100k, 1M; docs/TRAINING.md): its steps, the train "
+                             "profile unless --profile eval, the protocol-v2 train partners")
+    parser.add_argument("--partners", default=None, choices=("v1", "v2"),
+                        help="train partners: v1's fixed train list (default) or protocol v2's per-episode "
+                             "train draws (default with --track)")
     parser.add_argument("--envs", type=int, default=d.num_envs, help="number of sub-envs")
     parser.add_argument("--workers", type=int, default=2,
                         help="env workers holding the sub-envs: processes, or Ray actors with --backend ray "
@@ -182,8 +211,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rollout-steps", type=int, default=d.rollout_steps, help="steps per sub-env per iteration")
     parser.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every, help="iterations")
     parser.add_argument("--anchors", default=d.anchors, help="anchor provider of the envs")
-    parser.add_argument("--profile", default=d.profile, help="fidelity profile of the envs: eval (default) or "
-                        "train (~2x faster, its fidelity gap in docs/BENCHMARKS.md)")
+    parser.add_argument("--profile", default=None, help="fidelity profile of the envs: eval (default; train with "
+                        "--track) or train (~2x faster, its fidelity gap in docs/BENCHMARKS.md)")
     parser.add_argument("--init-log-std", type=float, default=d.init_log_std,
                         help="initial log-std of the actors (a residual policy on a working nominal "
                              "controller explores best close to it)")
@@ -205,13 +234,25 @@ def parse_partner_weights(text: str) -> dict[str, int]:
 
 
 def config_from_args(args) -> TrainConfig:
+    """The run's TrainConfig; ``--track`` fills in the steps, profile and partners it fixes (a given
+    ``--steps`` must equal the track's budget: TrainConfig checks it)."""
     learners = learners_of(algorithm_module(args.agent))
+    track = getattr(args, "track", None)
+    steps, profile, partners = args.steps, getattr(args, "profile", None), getattr(args, "partners", None)
+    if track is not None:
+        from hrc_bench.evaluation import tracks
+        t = tracks.get(track)
+        steps = t.env_steps if steps is None else steps
+        profile, partners = profile or t.profiles[0], partners or "v2"
+    if steps is None:
+        raise SystemExit("hrc-bench train: give --steps N or --track NAME (100k, 1M)")
     return TrainConfig(agent=args.agent, scenarios=tuple(args.scenarios), learners=learners,
-                       total_steps=args.steps, num_envs=args.envs, workers=args.workers, backend=args.backend,
+                       total_steps=steps, num_envs=args.envs, workers=args.workers, backend=args.backend,
                        ray_address=args.ray_address, seed=args.seed,
                        critic=args.critic, rollout_steps=args.rollout_steps,
-                       checkpoint_every=args.checkpoint_every, anchors=args.anchors, profile=args.profile,
-                       init_log_std=args.init_log_std, partner_weights=dict(args.partner_weights))
+                       checkpoint_every=args.checkpoint_every, anchors=args.anchors,
+                       profile=profile or TrainConfig.profile, init_log_std=args.init_log_std,
+                       partner_weights=dict(args.partner_weights), partner_protocol=partners or "v1", track=track)
 
 
 def run(args) -> int:

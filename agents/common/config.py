@@ -59,6 +59,10 @@ class TrainConfig:
     profile: str = "eval"                     #: fidelity profile of the sub-envs (hrc_bench.env.config.PROFILES)
     partner_weights: dict = field(default_factory=dict)  #: train-partner model -> times each of its partners
     #: appears in the task cycle (absent: 1); over-samples hard partners. Needs a scripted partner (ppo).
+    partner_protocol: str = "v1"              #: train partners: "v1" (the fixed train list) or "v2" (per-episode
+    #: draws of the protocol-v2 train split, seeds disjoint from test-id)
+    track: str | None = None                  #: training track (hrc_bench/evaluation/tracks.py): fixes total_steps,
+    #: the profile and v2 partners; None: a run outside any track
     seed: int = 0                             #: seeds torch, numpy and the sub-envs
     checkpoint_every: int = 10                #: iterations between checkpoints
     device: str = "cpu"                       #: torch device
@@ -73,6 +77,14 @@ class TrainConfig:
         from hrc_bench.env.config import PROFILES
         if self.profile not in PROFILES:
             raise UnknownNameError("fidelity profile", self.profile, PROFILES)
+        if self.partner_protocol not in ("v1", "v2"):
+            raise UnknownNameError("train partner protocol", self.partner_protocol, ("v1", "v2"))
+        if self.track is not None:
+            from hrc_bench.evaluation import tracks
+            tracks.get(self.track).check(self.total_steps, self.profile)
+            if self.partner_protocol != "v2":
+                raise ValueError(f"track {self.track} trains beside the protocol-v2 train partners: "
+                                 f"partner_protocol must be 'v2', got {self.partner_protocol!r}")
         if self.lr_schedule not in ("cosine", "constant"):
             raise UnknownNameError("lr schedule", self.lr_schedule, ("cosine", "constant"))
         for name in ("scenarios", "learners", "hidden", "reward_terms"):

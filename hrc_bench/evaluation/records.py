@@ -106,12 +106,15 @@ def agent_info(cfg, agent) -> dict:
     train_seed = cfg.train_seed if cfg.train_seed is not None else config.get("train_seed")
     from hrc_bench.evaluation.episode import clean
 
+    from hrc_bench.evaluation import tracks
+
+    learned = bool(getattr(agent, "learned", not str(agent.id).startswith("robot-script")))
     return {"name": cfg.agent, "id": str(agent.id), "controls": list(agent.controls), "config": clean(config),
             "checkpoint": cfg.checkpoint, "checkpoint_sha256": file_sha256(cfg.checkpoint),
-            "train_seed": train_seed, "learned": bool(getattr(agent, "learned", not str(agent.id).startswith("robot-script"))),
+            "train_seed": train_seed, "learned": learned,
             "privileged": bool(getattr(agent, "privileged", False)),
             "reference": bool(getattr(agent, "reference", False) or getattr(agent, "privileged", False)),
-            "distribution": dist}
+            "track": tracks.of_agent(learned, config), "distribution": dist}
 
 
 def _scenario_meta(sid: str, describe: dict | None) -> dict:

@@ -244,3 +244,21 @@ def test_spec_matches_compares_seeds_perturbation_and_drawn_parameters():
         assert not spec_matches({**entry, key: value}, spec), key
     other = {**entry, "env_describe": {"partner": {"params": {"ramp_s": 1.6}}}}
     assert not spec_matches(other, spec)
+
+
+def test_a_record_names_its_training_track():
+    """agent.track: 'none' for an agent that does not learn, its checkpoint's track for a learned one, None
+    for a learned agent trained outside any track."""
+    from types import SimpleNamespace
+
+    from hrc_bench.evaluation import records, tracks
+    cfg = EvalConfig(agent="_eval_fakes:ZeroAgent")
+
+    def info(learned, config):
+        return records.agent_info(cfg, SimpleNamespace(id="x-v0", controls=("g1",), learned=learned, config=config))
+
+    assert info(False, {})["track"] == tracks.UNTRAINED
+    assert info(True, {"train_config": {"track": "100k", "total_steps": 100_000}})["track"] == "100k"
+    assert info(True, {"train_config": {"track": None}})["track"] is None
+    assert info(True, {})["track"] is None
+    assert tracks.get("1M").env_steps == 1_000_000
