@@ -13,7 +13,14 @@ from dataclasses import dataclass, field
 
 from hrc_bench.errors import UnknownNameError
 
-SCENARIOS = tuple(f"HRC-S{c}{k}-v0" for c in (1, 2, 3) for k in (1, 2, 3))
+def registered_scenarios() -> tuple[str, ...]:
+    """Every registered scenario id (entry-point group ``hrc_bench.scenarios``), in name order."""
+    from hrc_bench import plugins
+    return tuple(plugins.names("scenarios"))
+
+
+SCENARIOS = registered_scenarios()
+"""The default training scenarios: every registered one, read from the registry (never typed out)."""
 CRITICS = ("V(s)", "V(s,a)")
 BACKENDS = ("local", "ray")
 
