@@ -531,6 +531,27 @@ def profiles(recs: list[dict]) -> dict[str, list[float]]:
     return out
 
 
+def track_groups(recs: list[dict]) -> dict[str | None, list[dict]]:
+    """The board per training track (hrc_bench/evaluation/tracks.py), so that budgets never mix:
+    ``{None: …}`` (the main tables: the rows that do not learn and the learned rows trained outside any
+    track) and, for every track with a learned row, ``{name: …}`` (that track's learned rows beside the rows
+    that do not learn, the baselines of every track), tracks in their defined order."""
+    from hrc_bench.evaluation import tracks
+    untrained = [r for r in recs if not r["agent"].get("learned")]
+    by = {None: untrained + [r for r in recs if r["agent"].get("learned") and not r["agent"].get("track")]}
+    names = {r["agent"]["track"] for r in recs if r["agent"].get("learned") and r["agent"].get("track")}
+    for name in sorted(names, key=lambda n: (list(tracks.TRACKS).index(n) if n in tracks.TRACKS else len(tracks.TRACKS), n)):
+        by[name] = untrained + [r for r in recs if r["agent"].get("learned") and r["agent"].get("track") == name]
+    return by
+
+
+def track_title(name: str) -> str:
+    from hrc_bench.evaluation import tracks
+    t = tracks.TRACKS.get(name)
+    budget = f"{t.env_steps:,} env steps of training" if t else "a track this checkout does not define"
+    return f"Track {name}: {budget} (docs/TRAINING.md)"
+
+
 def stats_v2(recs: list[dict]) -> dict:
     """Everything the 'Statistics v2' sections show, from the (deduplicated) records of every evaluation split."""
     return {"splits": _splits(recs), "paired": paired_comparison(recs), "overall": overall_clustered(recs),
@@ -661,6 +682,21 @@ def _v2_markdown(v2: dict) -> list[str]:
     return parts
 
 
+TRACKS_NOTE = ("The tables above hold the rows that do not learn and any learned row trained outside a track; "
+               "each track's learned rows are shown in their own section, beside those baselines, and never "
+               "in a table of another budget.")
+
+
+def _tracks_markdown(t: dict) -> list[str]:
+    """One section per training track: its SR table and its statistics v2 (paired against robot-script)."""
+    parts = []
+    for name, tt, v2 in t.get("tracks", []):
+        h = ["Category", "Scenario"] + tt["heads"]
+        parts += [f"## {esc(track_title(name))}", "", _md_table(h + ["Arch. gain Δ"], tt["sr"]), ""]
+        parts += [line.replace("## ", "### ", 1) if line.startswith("## ") else line for line in _v2_markdown(v2)]
+    return parts + ([TRACKS_NOTE, ""] if parts else [])
+
+
 def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
     h = ["Category", "Scenario"] + t["heads"]
     parts = ["# hrc-bench leaderboard", "",
@@ -674,7 +710,7 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         parts += ["## Success rate (SR %, Wilson 95 % interval, descriptive) — layout of the paper's Table III", "",
                   _md_table(h + ["Arch. gain Δ"], t["sr"]), "",
                   "Δ = mean SR of the learned agents ÷ robot-script SR − 1. Errors count as failures. "
-                  + DESCRIPTIVE_NOTE, ""] + _v2_markdown(t["v2"]) + [
+                  + DESCRIPTIVE_NOTE, ""] + _v2_markdown(t["v2"]) + _tracks_markdown(t) + [
                   "## Completion time Γ (s, mean ± std over successful episodes)", "", _md_table(h, t["gamma"]), "",
                   "## Object tilt rate α̇ (°/s, mean ± std over successful episodes; carried objects only)", "",
                   _md_table(h, t["tilt"]), "",
@@ -754,6 +790,16 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         body += [f"<p>{esc(m)}</p>" for m in pc["mdd"]]
         if pc["notes"]:
             body += ["<ul>"] + [f"<li>{esc(m)}</li>" for m in pc["notes"]] + ["</ul>"]
+        for name, tt, tv2 in t.get("tracks", []):
+            tmulti, tpc = len(tv2["splits"]) > 1, tv2["paired"]
+            body += [f"<h2>{esc(track_title(name))}</h2>",
+                     _html_table(["Category", "Scenario"] + tt["heads"] + ["Arch. gain Δ"], tt["sr"]),
+                     _html_table(tv2["overall"]["head"], tv2["overall"]["rows"])]
+            if tpc["rows"]:
+                body += [_html_table(paired_head(tmulti), paired_cells(tpc["rows"], tmulti)),
+                         f"<p>{paired_verdict(tpc['rows'])}</p>"]
+        if t.get("tracks"):
+            body += [f"<p>{esc(TRACKS_NOTE)}</p>"]
         body += ["<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),
                  "<h2>Object tilt rate α̇ (°/s)</h2>", _html_table(h, t["tilt"]),
                  "<h2>Success rate by partner model</h2>",
@@ -1026,11 +1072,14 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     rep = collect(folder)
     rep.behaviour_digest = rec_mod.installed_behaviour_digest()
     rep.shown, archived = current_protocol([r for _, r in rep.records])
-    recs, old = _dedupe(rep.shown), {id(r) for r in archived}
-    splits = _splits(recs)
+    every, old = _dedupe(rep.shown), {id(r) for r in archived}
+    by_track = track_groups(every)
+    recs = by_track.pop(None)
+    splits = _splits(every)
     primary = splits[0] if splits else None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
+    t["tracks"] = [(name, _tables([r for r in g if r["split"] == primary]), stats_v2(g)) for name, g in by_track.items()]
     t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=recs)
     t["archived"] = (record_rows([(p, r) for p, r in rep.records if id(r) in old], kept=_dedupe(archived)),
                      sorted({protocol_of(r["split"]) for r in archived}))

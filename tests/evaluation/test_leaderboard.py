@@ -445,3 +445,33 @@ def test_the_board_links_a_scenarios_failure_replay_and_its_video(tmp_path):
     assert "unreadable replay" in next(line for line in section if line.startswith("| OSP | S11 "))
     assert "<a href='../replays/HRC-S33-v0-failure.json.gz'>replay</a>" in page
     assert "Typical failures" not in leaderboard.render(board).readme.read_text()   # no folder, no section
+
+
+def test_each_training_track_has_its_own_table_and_budgets_never_mix(tmp_path):
+    """Learned rows of the 100k and 1M tracks appear each in their own section beside the rows that do not
+    learn, never in the main table or in another track's; an untracked learned row stays in the main one."""
+    script = make_record("robot-script-v0", {"S11": 50}, n=40)
+    tracked = {}
+    for agent, track, sr in (("happo-v0", "100k", 60), ("mappo-v0", "1M", 70), ("ippo-v0", None, 55)):
+        r = make_record(agent, {"S11": sr}, n=40, train_seed=0)
+        r["agent"]["track"] = track
+        tracked[agent] = r
+    write(tmp_path, "script.json", script)
+    for agent, r in tracked.items():
+        write(tmp_path, f"{agent}.json", r)
+    groups = leaderboard.track_groups([script, *tracked.values()])
+    assert list(groups) == [None, "100k", "1M"]                          # the defined order of the tracks
+    assert [r["agent"]["id"] for r in groups[None]] == ["robot-script-v0", "ippo-v0"]
+    assert [r["agent"]["id"] for r in groups["100k"]] == ["robot-script-v0", "happo-v0"]
+    assert [r["agent"]["id"] for r in groups["1M"]] == ["robot-script-v0", "mappo-v0"]
+    leaderboard.render(tmp_path)
+    md = (tmp_path / "README.md").read_text()
+    main, rest = md.split("## Track 100k", 1)
+    sec_100k, sec_1m = rest.split("## Track 1M", 1)
+    first_table = main.split("## Success rate (SR %", 1)[1].split("\n\n", 2)[1]
+    assert "ippo-v0" in first_table and "happo-v0" not in first_table and "mappo-v0" not in first_table
+    assert "100,000 env steps" in md.split("\n", 1)[1] and "1,000,000 env steps" in sec_100k + sec_1m
+    assert "happo-v0" in sec_100k.split("### ")[0] and "mappo-v0" not in sec_100k
+    assert "mappo-v0" in sec_1m.split("### ")[0] and "happo-v0" not in sec_1m.split("### ")[0]
+    html = (tmp_path / "index.html").read_text()
+    assert "Track 100k" in html and "Track 1M" in html
