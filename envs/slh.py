@@ -47,5 +47,5 @@ S33 = ScenarioSpec(
     human=place((_END - HUMAN_BEHIND, 0.0), 0.0, HUMAN_BEHIND, 0.12, z=0.0),
     walls=corridor([(-3.5, 0.0), (3.0, 0.0), (3.0, 5.5)], width=2.2, closed_start=True),
     arena=(-3.5, 4.5, -1.5, 5.5), yaw_matters=True,
-    partner_shift=-0.3,
+    partner_shift=-0.5,
 )
