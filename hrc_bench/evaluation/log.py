@@ -77,6 +77,20 @@ class EpisodeLog:
                     continue
         return out
 
+    def history(self) -> dict[int, list[dict]]:
+        """``{index: [entry, …]}``, every parsable entry of each index in the order logged."""
+        out: dict[int, list[dict]] = {}
+        if not self.path.exists():
+            return out
+        with open(self.path, encoding="utf-8") as f:
+            for line in f:
+                try:
+                    entry = json.loads(line)
+                    out.setdefault(int(entry["index"]), []).append(entry)
+                except (ValueError, KeyError, TypeError):
+                    continue
+        return out
+
     def append(self, entry: dict) -> None:
         line = json.dumps(entry, sort_keys=True, allow_nan=False) + "\n"
         with open(self.path, "a", encoding="utf-8") as f:

@@ -260,7 +260,7 @@ class InProcess:
 
 
 # --------------------------------------------------------------------------------------------- evaluate
-def spec_matches(entry: dict, spec: EpisodeSpec) -> bool:
+def spec_matches(entry: dict, spec: EpisodeSpec, errors: bool = False) -> bool:
     """Whether a logged episode is the episode ``spec`` describes: same scenario, episode number, seeds,
     start perturbation, partner id and drawn partner parameters (read from the entry's ``env_describe``).
 
@@ -269,8 +269,9 @@ def spec_matches(entry: dict, spec: EpisodeSpec) -> bool:
     them) such an episode would play again bit for bit on this CPU, so only the changed ones are played. An
     entry logged as an error, or without ``env_describe`` (a worker logs it with the first episode of each
     env it builds; protocol v2 builds one per episode, since every episode draws its own partner), never
-    matches: it is played again."""
-    if entry.get("error") is not None:
+    matches: it is played again. ``errors=True``: an entry logged as an error matches too when it names the
+    same episode (what an amended folder keeps as that episode's current entry, for ``--retry-errors``)."""
+    if entry.get("error") is not None and not errors:
         return False
     params = ((entry.get("env_describe") or {}).get("partner") or {}).get("params")
     if params is None:
@@ -342,12 +343,10 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     out.mkdir(parents=True, exist_ok=True)
     lock = _lock(cfg, digest, agent_info["id"], behaviour)
     lock_path = out / "run.json"
-    amended = False
     if lock_path.exists():
         old = json.loads(lock_path.read_text())
         diff = sorted(k for k in lock if old.get(k) != lock[k] and not (k == "behaviour_digest" and k not in old))
         if cfg.amend and diff == ["manifest_digest"]:
-            amended = True
             lock["amended_from"] = list(old.get("amended_from", [])) + [old["manifest_digest"]]
             atomic_write_json(lock_path, lock)
         elif diff:
@@ -361,10 +360,24 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
         atomic_write_json(lock_path, lock)
 
     log = EpisodeLog(out / "episodes.jsonl")
-    logged = log.read()
+    amend_mode = "amended_from" in lock or "amended_from" in json.loads(lock_path.read_text())
+
+    def current_entries() -> dict[int, dict]:
+        """The entry that stands for each index: the last one logged, or, in a folder that was amended (the
+        log holds entries of earlier manifests, possibly written after newer ones), the last one that
+        :func:`spec_matches` the manifest's episode."""
+        if not amend_mode:
+            return log.read()
+        cur = {}
+        for i, entries in log.history().items():
+            if i < len(manifest):
+                ok = [e for e in entries if spec_matches(e, manifest[i], errors=True)]
+                if ok:
+                    cur[i] = ok[-1]
+        return cur
+
+    logged = current_entries()
     done = {i for i, e in logged.items() if i < len(manifest) and (e.get("error") is None or not cfg.retry_errors)}
-    if amended:
-        done = {i for i in done if spec_matches(logged[i], manifest[i])}
     if cfg.replays:   # an episode logged without its replay (a run first made without --replays) is played again
         from hrc_bench.evaluation.episode import episode_key
         from hrc_bench.evaluation.replay import SUFFIX
@@ -407,7 +420,7 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
         if bar is not None:
             bar.close()
 
-    entries = log.read()
+    entries = current_entries()
     episodes = [entries[s.index] for s in manifest if s.index in entries]
     record = records.build_record(cfg, manifest, episodes, agent_info, git=source)
     records.validate(record)

@@ -227,6 +227,16 @@ def test_amend_plays_only_the_episodes_a_changed_manifest_changed(tmp_path):
     assert lock["manifest_digest"] == again.record["manifest"]["digest"] != first.record["manifest"]["digest"]
     assert evaluate(dataclasses.replace(cfg, amend=True), env_factory=FakeEnvFactory(), partners=changed,
                     progress=False).ran == 0                 # amended once, it resumes like any run
+    # an entry of the earlier manifest logged after the new one (a second writer) does not stand for it
+    stale = next(e for e in EpisodeLog(tmp_path / "r" / "episodes.jsonl").history()[1]
+                 if e["env_describe"]["partner"]["params"] == {"pause": 0.5})
+    stale = dict(stale, duration_s=999.0)                    # marked, to tell it apart in the record
+    EpisodeLog(tmp_path / "r" / "episodes.jsonl").append(stale)
+    final = evaluate(cfg, env_factory=FakeEnvFactory(), partners=changed, progress=False)
+    assert final.ran == 0 and final.record["manifest"]["digest"] == again.record["manifest"]["digest"]
+    assert EpisodeLog(tmp_path / "r" / "episodes.jsonl").read()[1] == stale       # the last line is stale …
+    hes = [e for e in final.record["episodes"] if e["partner_id"].startswith("hesitant")]
+    assert len(hes) == 1 and hes[0]["duration_s"] != 999.0   # … and the record holds the matching one
 
 
 def test_spec_matches_compares_seeds_perturbation_and_drawn_parameters():
