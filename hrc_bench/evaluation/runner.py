@@ -284,6 +284,31 @@ def spec_matches(entry: dict, spec: EpisodeSpec, errors: bool = False) -> bool:
     return same and all(json.dumps(params.get(k)) == json.dumps(v) for k, v in spec.partner.get("params", {}).items())
 
 
+def _claim(out: Path):
+    """An exclusive ``flock`` on ``<out>/.writer`` (the open file; the claim ends when it is closed or the
+    process exits): two evaluations resuming into one folder at once would interleave their logs.
+
+    Raises:
+        ResultFileError: another process holds the folder (its pid is named)."""
+    import fcntl
+    import os
+
+    f = open(out / ".writer", "a+")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.seek(0)
+        pid = f.read().strip() or "?"
+        f.close()
+        raise ResultFileError(f"{out} is being written by another evaluation (pid {pid}); wait for it to end "
+                              f"or stop it, then resume") from None
+    f.seek(0)
+    f.truncate()
+    f.write(str(os.getpid()))
+    f.flush()
+    return f
+
+
 def _lock(cfg: EvalConfig, digest: str, agent_id: str, behaviour: str) -> dict:
     """What must match for a run to resume into an existing output folder (``behaviour_digest``: where the
     folder's lock has it; folders made before it was locked take it on their next resume)."""
@@ -341,93 +366,97 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    lock = _lock(cfg, digest, agent_info["id"], behaviour)
-    lock_path = out / "run.json"
-    if lock_path.exists():
-        old = json.loads(lock_path.read_text())
-        diff = sorted(k for k in lock if old.get(k) != lock[k] and not (k == "behaviour_digest" and k not in old))
-        if cfg.amend and diff == ["manifest_digest"]:
-            lock["amended_from"] = list(old.get("amended_from", [])) + [old["manifest_digest"]]
-            atomic_write_json(lock_path, lock)
-        elif diff:
-            hint = (" (--amend keeps the episodes the new manifest did not change)" if diff == ["manifest_digest"]
-                    else "")
-            raise ResultFileError(f"{out} holds a different run (differs in {', '.join(diff)}){hint}; "
-                                  f"use another --out or delete that folder")
-        elif "behaviour_digest" not in old:
-            atomic_write_json(lock_path, {**old, "behaviour_digest": lock["behaviour_digest"]})
-    else:
-        atomic_write_json(lock_path, lock)
-
-    log = EpisodeLog(out / "episodes.jsonl")
-    amend_mode = "amended_from" in lock or "amended_from" in json.loads(lock_path.read_text())
-
-    def current_entries() -> dict[int, dict]:
-        """The entry that stands for each index: the last one logged, or, in a folder that was amended (the
-        log holds entries of earlier manifests, possibly written after newer ones), the last one that
-        :func:`spec_matches` the manifest's episode."""
-        if not amend_mode:
-            return log.read()
-        cur = {}
-        for i, entries in log.history().items():
-            if i < len(manifest):
-                ok = [e for e in entries if spec_matches(e, manifest[i], errors=True)]
-                if ok:
-                    cur[i] = ok[-1]
-        return cur
-
-    logged = current_entries()
-    done = {i for i, e in logged.items() if i < len(manifest) and (e.get("error") is None or not cfg.retry_errors)}
-    if cfg.replays:   # an episode logged without its replay (a run first made without --replays) is played again
-        from hrc_bench.evaluation.episode import episode_key
-        from hrc_bench.evaluation.replay import SUFFIX
-
-        done = {i for i in done if logged[i].get("error") is not None or logged[i].get("replay_error")
-                or (out / "replays" / f"{episode_key(manifest[i])}{SUFFIX}").exists()}
-    todo = [s for s in manifest if s.index not in done]
-    todo.sort(key=lambda s: (s.env_key, s.index))  # consecutive episodes reuse a worker's env
-
-    init_kwargs = dict(agent_ref=cfg.agent, checkpoint=cfg.checkpoint, anchors=cfg.anchors,
-                       env_factory=env_factory, act_timeout_s=cfg.act_timeout_s, record=cfg.record,
-                       video_dir=str(out / "videos"), replay_dir=str(out / "replays") if cfg.replays else None)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(manifest), initial=len(manifest) - len(todo), desc=f"evaluate {agent_info['id']}",
-                   unit="ep", file=sys.stderr, dynamic_ncols=True)
-    n_err = 0
-
-    def on_result(entry: dict) -> None:
-        nonlocal n_err
-        log.append(entry)
-        n_err += entry.get("error") is not None
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(errors=n_err)
-
+    writer = _claim(out)   # held until this function returns (or the process ends): one writer per folder
     try:
-        if todo:
-            if cfg.backend == "ray":
-                from hrc_bench.evaluation.ray_backend import RayPool
+        lock = _lock(cfg, digest, agent_info["id"], behaviour)
+        lock_path = out / "run.json"
+        if lock_path.exists():
+            old = json.loads(lock_path.read_text())
+            diff = sorted(k for k in lock if old.get(k) != lock[k] and not (k == "behaviour_digest" and k not in old))
+            if cfg.amend and diff == ["manifest_digest"]:
+                lock["amended_from"] = list(old.get("amended_from", [])) + [old["manifest_digest"]]
+                atomic_write_json(lock_path, lock)
+            elif diff:
+                hint = (" (--amend keeps the episodes the new manifest did not change)" if diff == ["manifest_digest"]
+                        else "")
+                raise ResultFileError(f"{out} holds a different run (differs in {', '.join(diff)}){hint}; "
+                                      f"use another --out or delete that folder")
+            elif "behaviour_digest" not in old:
+                atomic_write_json(lock_path, {**old, "behaviour_digest": lock["behaviour_digest"]})
+        else:
+            atomic_write_json(lock_path, lock)
 
-                RayPool(cfg.workers, init_kwargs, cfg.episode_timeout_s, address=cfg.ray_address).run(todo, on_result)
-            elif cfg.workers == 0:
-                InProcess(init_kwargs).run(todo, on_result)
-            else:
-                LocalPool(cfg.workers, init_kwargs, cfg.episode_timeout_s).run(todo, on_result)
+        log = EpisodeLog(out / "episodes.jsonl")
+        amend_mode = "amended_from" in lock or "amended_from" in json.loads(lock_path.read_text())
+
+        def current_entries() -> dict[int, dict]:
+            """The entry that stands for each index: the last one logged, or, in a folder that was amended (the
+            log holds entries of earlier manifests, possibly written after newer ones), the last one that
+            :func:`spec_matches` the manifest's episode."""
+            if not amend_mode:
+                return log.read()
+            cur = {}
+            for i, entries in log.history().items():
+                if i < len(manifest):
+                    ok = [e for e in entries if spec_matches(e, manifest[i], errors=True)]
+                    if ok:
+                        cur[i] = ok[-1]
+            return cur
+
+        logged = current_entries()
+        done = {i for i, e in logged.items() if i < len(manifest) and (e.get("error") is None or not cfg.retry_errors)}
+        if cfg.replays:   # an episode logged without its replay (a run first made without --replays) is played again
+            from hrc_bench.evaluation.episode import episode_key
+            from hrc_bench.evaluation.replay import SUFFIX
+
+            done = {i for i in done if logged[i].get("error") is not None or logged[i].get("replay_error")
+                    or (out / "replays" / f"{episode_key(manifest[i])}{SUFFIX}").exists()}
+        todo = [s for s in manifest if s.index not in done]
+        todo.sort(key=lambda s: (s.env_key, s.index))  # consecutive episodes reuse a worker's env
+
+        init_kwargs = dict(agent_ref=cfg.agent, checkpoint=cfg.checkpoint, anchors=cfg.anchors,
+                           env_factory=env_factory, act_timeout_s=cfg.act_timeout_s, record=cfg.record,
+                           video_dir=str(out / "videos"), replay_dir=str(out / "replays") if cfg.replays else None)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(manifest), initial=len(manifest) - len(todo), desc=f"evaluate {agent_info['id']}",
+                       unit="ep", file=sys.stderr, dynamic_ncols=True)
+        n_err = 0
+
+        def on_result(entry: dict) -> None:
+            nonlocal n_err
+            log.append(entry)
+            n_err += entry.get("error") is not None
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(errors=n_err)
+
+        try:
+            if todo:
+                if cfg.backend == "ray":
+                    from hrc_bench.evaluation.ray_backend import RayPool
+
+                    RayPool(cfg.workers, init_kwargs, cfg.episode_timeout_s, address=cfg.ray_address).run(todo, on_result)
+                elif cfg.workers == 0:
+                    InProcess(init_kwargs).run(todo, on_result)
+                else:
+                    LocalPool(cfg.workers, init_kwargs, cfg.episode_timeout_s).run(todo, on_result)
+        finally:
+            if bar is not None:
+                bar.close()
+
+        entries = current_entries()
+        episodes = [entries[s.index] for s in manifest if s.index in entries]
+        record = records.build_record(cfg, manifest, episodes, agent_info, git=source)
+        records.validate(record)
+        path = out / "result.json"
+        atomic_write_json(path, record)
+        return EvalResult(record=record, path=path, errors=sum(e.get("error") is not None for e in episodes),
+                          ran=len(todo), skipped=len(manifest) - len(todo))
     finally:
-        if bar is not None:
-            bar.close()
-
-    entries = current_entries()
-    episodes = [entries[s.index] for s in manifest if s.index in entries]
-    record = records.build_record(cfg, manifest, episodes, agent_info, git=source)
-    records.validate(record)
-    path = out / "result.json"
-    atomic_write_json(path, record)
-    return EvalResult(record=record, path=path, errors=sum(e.get("error") is not None for e in episodes),
-                      ran=len(todo), skipped=len(manifest) - len(todo))
+        writer.close()
 
 
 def summary(result: EvalResult) -> str:

@@ -272,3 +272,24 @@ def test_a_record_names_its_training_track():
     assert info(True, {"train_config": {"track": None}})["track"] is None
     assert info(True, {})["track"] is None
     assert tracks.get("1M").env_steps == 1_000_000
+
+
+def test_a_second_evaluation_into_a_folder_being_written_is_refused(tmp_path):
+    """Two evaluations resuming into one folder at once would interleave their logs: the second is refused
+    with the first one's pid, and the folder is free again once the first has ended (or failed)."""
+    import fcntl
+    from hrc_bench.errors import ResultFileError
+    out = tmp_path / "busy"
+    out.mkdir()
+    with open(out / ".writer", "a+") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        held.write("4242")
+        held.flush()
+        cfg = EvalConfig(agent="_eval_fakes:ZeroAgent", scenarios="S11", episodes=2, workers=0, out=str(out))
+        with pytest.raises(ResultFileError, match="another evaluation.*pid 4242"):
+            evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+    assert evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False).ran == 2
+    bad = EvalConfig(agent="_eval_fakes:BothAgent", scenarios="S11", episodes=2, workers=0, out=str(out))
+    with pytest.raises(ResultFileError, match="differs in agent"):
+        evaluate(bad, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+    assert evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False).ran == 0  # freed on error
