@@ -4,6 +4,7 @@
     python scripts/calibrate_partners.py plot                                          # docs/img + summary
     python scripts/calibrate_partners.py run --models hesitant:tolerance_n=8:50   # any parameter, over any span
     python scripts/calibrate_partners.py run --agent privileged                     # the reference's headroom
+    python scripts/calibrate_partners.py protocol RUN [REFERENCE_RUN]   # the v2 record, per stratum and category
 
 For every registered partner model that declares ``RANGES`` and ``DIFFICULTY`` (hrc_bench/humans/base.py),
 ``run`` sweeps the difficulty parameter over ``--levels`` evenly spaced values spanning its id and ood
@@ -168,6 +169,75 @@ def plot(a: argparse.Namespace) -> int:
     return 0
 
 
+def _record_of(path: str) -> dict:
+    """A result record from a file or a run folder (its ``result.json``)."""
+    f = Path(path)
+    return json.loads((f / "result.json" if f.is_dir() else f).read_text())
+
+
+def protocol(a: argparse.Namespace) -> int:
+    """The calibration as the protocol plays it: SR per model, category and difficulty stratum of a v2
+    record (27 episodes per model × category, 9 per stratum), at the stratum's mean drawn difficulty, with
+    each category's id range (``ParamRange.by_category``) drawn under the curves."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    recs = [("robot-script", _record_of(a.record))] + ([("reference", _record_of(a.reference))] if a.reference else [])
+    found = models()
+    cats = sorted({m["category"] for m in recs[0][1]["scenarios"].values()})
+    summary: dict = {"split": recs[0][1]["split"], "records": {}}
+    cols = min(4, len(found))
+    fig, axes = plt.subplots(-(-len(found) // cols), cols, figsize=(3.3 * cols, 2.9 * -(-len(found) // cols)),
+                             squeeze=False)
+    for ax in axes.flat[len(found):]:
+        ax.set_visible(False)
+    colors = dict(zip(cats, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")))
+    for ax, (name, cls) in zip(axes.flat, sorted(found.items())):
+        key, r = cls.DIFFICULTY, cls.RANGES[cls.DIFFICULTY]
+        for k, cat in enumerate(cats):
+            lo, hi = r.by_category.get(cat, r.id)
+            ax.plot([lo, hi], [-3 - 3 * k] * 2, color=colors[cat], lw=3, solid_capstyle="butt")
+        for label, rec in recs:
+            cat_of = {s: m["category"] for s, m in rec["scenarios"].items()}
+            cell = defaultdict(lambda: [0, 0, 0.0])
+            for e in rec["episodes"]:
+                if e.get("partner_model") != name:
+                    continue
+                x = (e.get("partner_params") or {}).get(key)
+                x = x[0] if isinstance(x, (list, tuple)) else x
+                c = cell[(cat_of[e["scenario_id"]], int(e["partner_id"].rsplit("-", 1)[1]))]
+                c[0] += 1
+                c[1] += bool(e["success"]) and e.get("error") is None
+                c[2] += float(x)
+            summary["records"].setdefault(label, {})[name] = [
+                {"category": c, "stratum": k, "n": n, "successes": s_, "mean_" + key: round(v / n, 4)}
+                for (c, k), (n, s_, v) in sorted(cell.items())]
+            for cat in cats:
+                pts = sorted((v / n, 100 * s_ / n) for (c, _), (n, s_, v) in cell.items() if c == cat)
+                if pts:
+                    ax.plot(*zip(*pts), color=colors[cat], marker="o" if label == "robot-script" else "x",
+                            ls="-" if label == "robot-script" else "--", lw=1,
+                            label=f"{cat}" if label == "robot-script" else f"{cat}, {label}")
+        ax.axhspan(20, 80, color="tab:green", alpha=0.07, zorder=0)
+        ax.set_title(f"{name} ({'lower' if r.harder == 'low' else 'higher'} is harder)", fontsize=9)
+        ax.set_xlabel(key, fontsize=8)
+        ax.set_ylim(-5 - 3 * len(cats), 105)
+        ax.tick_params(labelsize=7)
+    for row in axes:
+        row[0].set_ylabel("SR (%)", fontsize=8)
+    axes.flat[0].legend(fontsize=5.5)
+    fig.suptitle(f"Protocol v2 {summary['split']}: SR per difficulty stratum (9 episodes: 3 scenarios × 3 draws) "
+                 "against its mean drawn difficulty; solid: robot-script, dashed: the reference;\nbars at the "
+                 "bottom: each category's id range; green band: 20-80 %", fontsize=8)
+    fig.tight_layout()
+    img = ROOT / "docs" / "img" / "partner_calibration_v2.png"
+    fig.savefig(img, dpi=110)
+    (ROOT / "docs" / "partner_calibration_v2.json").write_text(json.dumps(summary, indent=1) + "\n")
+    print(f"→ {img.relative_to(ROOT)} and docs/partner_calibration_v2.json")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -182,6 +252,10 @@ def main(argv=None) -> int:
     r.add_argument("--no-progress", action="store_true")
     r.set_defaults(fn=run)
     sub.add_parser("plot").set_defaults(fn=plot)
+    pr = sub.add_parser("protocol", help="SR per model, category and stratum of a protocol-v2 record")
+    pr.add_argument("record", help="robot-script's v2 record (result.json or its run folder)")
+    pr.add_argument("reference", nargs="?", default=None, help="the reference's record, drawn dashed")
+    pr.set_defaults(fn=protocol)
     a = p.parse_args(argv)
     return a.fn(a)
 
