@@ -27,11 +27,15 @@ controller it adds two residuals to the G1's command (u = u_base + M·a, ``Actio
   at the plan's pace, a follower of damping b is pushed by about b·v plus its mass's inertia at the start,
   and lets go. privileged-v1 is ``PrivilegedReference`` without it (a partner with no tolerance).
 
-- **Pulling a tiring partner along** (privileged-v3) when its known ``tolerance_n`` T allows it: with a
-  fatigued partner the pace it means (its intent f) falls to ``min_speed`` of the plan's, and walking at it
-  runs out of time (privileged-v2 timed out on 4 of S13's 9 test-id fatigued episodes). The G1 walks at
-  least at f, faster while the internal force of the last period stays below ``gentle``·T: the same
-  integral as for a follower (:meth:`pull_share`), speeding up by at most ``pull_accel`` per second.
+- **Pulling a tiring partner along, when it would run out of time** (privileged-v4) and its known
+  ``tolerance_n`` T allows it: with a fatigued partner the pace it means (its intent f) falls to
+  ``min_speed`` of the plan's, and walking at it can run out of time (privileged-v2 timed out on 4 of S13's 9
+  test-id fatigued episodes). Only when the path left at its pace would take longer than the time left
+  (less ``deadline_margin``; ``path_left_m`` and ``time_left_s`` of the privileged state) does the G1 walk
+  faster than f, while the internal force of the last period stays below ``gentle``·T: the same integral as
+  for a follower (:meth:`pull_share`), speeding up by at most ``pull_accel`` per second. privileged-v3 pulled
+  always, and lost carried loads and low-tolerance partners on S12 that walking at their pace keeps (a
+  partial test-id run: 35 of 45 fatigued episodes).
 
 - **Meeting a role-switch partner that starts to follow** (privileged-v3): its follower phases start from
   rest, so the G1 drops at once to the speed at which such a follower, walking steadily, feels ``gentle``·T
@@ -57,7 +61,7 @@ M = np.asarray(ActionConfig().scale, dtype=np.float64)
 class PrivilegedReference:
     """Agent factory and agent in one (no weights): ``PrivilegedReference(checkpoint=None, **gains)``."""
 
-    id = "privileged-v3"
+    id = "privileged-v4"
     controls = ("g1",)
     learned = False
     privileged = True          #: evaluation calls observe_partner / observe_privileged (hrc_bench/agent.py)
@@ -66,16 +70,18 @@ class PrivilegedReference:
     def __init__(self, checkpoint: str | None = None, kp: float = 1.0, ki: float = 0.5, i_max: float = 0.4,
                  v_max: float = 0.2, dt: float = 0.5, match: float = 1.0, b_ref: float = 30.0,
                  lead_max: float = 1.8, gentle: float = 0.7, v_min: float = 0.08, accel_share: float = 0.2,
-                 force_gain: float = 0.01, pull_accel: float = 0.02, cap: bool = True):
+                 force_gain: float = 0.01, pull_accel: float = 0.02, cap: bool = True,
+                 deadline_margin: float = 0.8):
         self.kp, self.ki, self.i_max, self.v_max = float(kp), float(ki), float(i_max), float(v_max)
         self.dt, self.match, self.b_ref, self.lead_max = float(dt), float(match), float(b_ref), float(lead_max)
         self.gentle, self.v_min, self.accel_share = float(gentle), float(v_min), float(accel_share)
         self.force_gain, self.pull_accel, self.cap = float(force_gain), float(pull_accel), bool(cap)
+        self.deadline_margin = float(deadline_margin)
         self.config = {"kp_1_s": self.kp, "ki_1_s2": self.ki, "i_max_m_s": self.i_max, "v_max_m_s": self.v_max,
                        "dt_s": self.dt, "match": self.match, "b_ref_n_s_m": self.b_ref, "lead_max": self.lead_max,
                        "gentle": self.gentle, "v_min_m_s": self.v_min, "accel_share": self.accel_share,
                        "force_gain_m_s2_n": self.force_gain, "pull_accel_m_s2": self.pull_accel,
-                       "follower_cap": self.cap}
+                       "follower_cap": self.cap, "deadline_margin": self.deadline_margin}
         self.speed = 0.0
         self.partner: dict = {}
         self.state: dict | None = None
@@ -143,14 +149,25 @@ class PrivilegedReference:
         par, d = self.partner.get("params") or {}, Follower.Params()
         return max(self.v_min, (self.gentle * tol - float(par.get("deadband", d.deadband))) / float(par.get("damping", d.damping)))
 
-    def pull_share(self, intent: float, speed_nom: float, internal_force: float | None) -> float:
+    def late(self, t: float, speed_nom: float, path_left_m: float | None, time_left_s: float | None) -> bool:
+        """Whether walking the path left at a fatigued partner's pace now (its known ``min_speed`` and
+        ``tau_s``: 1 − (1 − min_speed)(1 − e^(−t/τ)) of ``speed_nom`` [m/s], its start-up ramp left out)
+        takes longer than ``deadline_margin`` of the time left; unknown (None) counts as not late."""
+        par = self.partner.get("params") or {}
+        if path_left_m is None or time_left_s is None or "min_speed" not in par or "tau_s" not in par:
+            return False
+        pace = 1.0 - (1.0 - float(par["min_speed"])) * (1.0 - np.exp(-float(t) / float(par["tau_s"])))
+        return float(path_left_m) / max(pace * speed_nom, 1e-3) > self.deadline_margin * max(float(time_left_s), 0.0)
+
+    def pull_share(self, intent: float, speed_nom: float, internal_force: float | None, late: bool = True) -> float:
         """The share of the nominal planar speed ``speed_nom`` [m/s] to walk at with a partner that means to
-        walk at ``intent`` of it: for a fatigued partner with a known ``tolerance_n`` T, v ← clip(v +
+        walk at ``intent`` of it: for a fatigued partner with a known ``tolerance_n`` T that would be
+        ``late`` (:meth:`late`) at its own pace, v ← clip(v +
         min(``force_gain``·(``gentle``·T − |f|), ``pull_accel``)·dt, intent·speed_nom, speed_nom), so the
         G1 pulls it along faster than it means to go only while the internal force f of the last period stays
         below ``gentle``·T, and falls back to its pace as the force rises; ``intent`` unchanged otherwise."""
         tol = (self.partner.get("params") or {}).get("tolerance_n")
-        if self.partner.get("model") != "fatigued" or not tol or speed_nom <= 1e-6:
+        if self.partner.get("model") != "fatigued" or not tol or speed_nom <= 1e-6 or not late:
             self.speed = float(intent) * speed_nom
             return float(intent)
         f = abs(float(internal_force or 0.0))
@@ -175,7 +192,9 @@ class PrivilegedReference:
                 f = self.gentle_share(self.lead_share(st.get("object_kind")), float(np.hypot(*u[:2])),
                                       st.get("internal_force"))
             else:
-                f = self.pull_share(float(f), float(np.hypot(*u[:2])), st.get("internal_force"))
+                sp = float(np.hypot(*u[:2]))
+                f = self.pull_share(float(f), sp, st.get("internal_force"),
+                                    self.late(float(st.get("t", 0.0)), sp, st.get("path_left_m"), st.get("time_left_s")))
             if self.match:
                 a[:3] += self.match * (float(f) - 1.0) * u[:3] / M[:3]
         return {"g1": np.clip(a, -1.0, 1.0).astype(np.float32)}

@@ -42,3 +42,11 @@ def path_offset(path: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray
     i, frac, _ = closest_on_path(path, p)
     seg = path[i + 1] - path[i]
     return path[i] + frac * seg - p, seg / max(float(np.linalg.norm(seg)), 1e-9)
+
+
+def path_left(path: np.ndarray, p: np.ndarray) -> float:
+    """Length [m] of polyline ``path`` (N ≥ 2, 2) from the closest point of ``p`` (2,) to its end."""
+    path = np.asarray(path, dtype=np.float64)
+    i, frac, _ = closest_on_path(path, p)
+    seg = np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1))
+    return float((1.0 - frac) * seg[i] + seg[i + 1:].sum())

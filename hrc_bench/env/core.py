@@ -17,7 +17,7 @@ from hrc_bench.env.config import EnvConfig
 from hrc_bench.env.lifecycle import Lifecycle
 from hrc_bench.env.sensing import Sensing
 from hrc_bench.env.timing import timed
-from hrc_bench.geometry import path_offset
+from hrc_bench.geometry import path_left, path_offset
 from hrc_bench.humans.base import PartnerContext, make_partner
 from hrc_bench.humans.side import HumanSide
 from hrc_bench.scenario import load_scenario
@@ -190,7 +190,9 @@ class HRCCore:
         ("cart" is pushed on its wheels, the others are carried); ``internal_force`` [N]: how hard the two
         pushed (> 0) or pulled (< 0) against each other through the object over the last policy period
         (task/team.py ``internal_force``, what a partner's ``tolerance_n`` is judged on; 0 after reset) and
-        ``grasp_axis`` (2,): the unit line from the G1's grasp to the human's it lies along, G1 heading frame."""
+        ``grasp_axis`` (2,): the unit line from the G1's grasp to the human's it lies along, G1 heading frame;
+        ``path_left_m``: the anchor path's length from the object's closest point on it to its end [m], and
+        ``time_left_s``: the scenario's time limit minus ``t`` [s]."""
         self.life.require_reset("privileged_state()")
         obj = self.world.obj.state()
         if not self.world.finite(obj):
@@ -201,7 +203,8 @@ class HRCCore:
         axis = grasp_axis(self.task.spec, obj.yaw)
         return {"t": t, "g1_nominal": self.nominal("g1", obj), "partner_intent": intent(t) if intent else None,
                 "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": self.task.spec.object.kind,
-                "internal_force": self._squeeze(axis), "grasp_axis": R @ axis}
+                "internal_force": self._squeeze(axis), "grasp_axis": R @ axis,
+                "path_left_m": path_left(self.cognition.path, obj.pos[:2]), "time_left_s": self.spec.time_limit - t}
 
     def applied_actions(self) -> dict:
         """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's

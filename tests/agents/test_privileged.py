@@ -82,7 +82,11 @@ def test_evaluation_hands_it_the_real_envs_privileged_state():
         assert st["object_kind"] == "box"                                      # S21 carries a table
         assert st["internal_force"] == 0.0                                     # nothing felt before a step
         assert np.linalg.norm(st["grasp_axis"]) == pytest.approx(1.0)
+        assert st["time_left_s"] == env.core.spec.time_limit and st["path_left_m"] > 2.0
+        left = st["path_left_m"]
         env.step({"g1": np.zeros(11, np.float32)})
+        assert env.privileged_state()["time_left_s"] == env.core.spec.time_limit - 0.5
+        assert env.privileged_state()["path_left_m"] < left
         st = env.privileged_state()
         assert st["partner_intent"] > 0.0
         assert st["internal_force"] != 0.0 and np.isfinite(st["internal_force"])
@@ -148,22 +152,30 @@ def test_with_a_follower_that_lets_go_it_regulates_the_internal_force_and_speeds
     assert not other.act(obs())["g1"].any()
 
 
-def test_a_fatigued_partner_is_pulled_along_faster_than_it_means_only_under_its_tolerance():
-    """privileged-v3: with a tiring partner that lets go above T, the G1 walks at least at the partner's
-    intent, faster by at most pull_accel per second while the internal force stays below gentle·T, and back
-    to the intent when the force is high; a fatigued partner that never lets go is matched as before."""
+def test_a_fatigued_partner_is_pulled_along_faster_than_it_means_only_when_late_and_under_its_tolerance():
+    """privileged-v4: with a tiring partner that lets go above T and that would run out of time at its own
+    pace, the G1 walks at least at the partner's intent, faster by at most pull_accel per second while the
+    internal force stays below gentle·T, and back to the intent when the force is high; on schedule, or with
+    a fatigued partner that never lets go, it walks at the partner's intent."""
     from hrc_bench_agents.privileged import M
     u = np.zeros(11)
     u[0] = 0.3
-    agent = PrivilegedReference(gentle=0.7, force_gain=0.01, pull_accel=0.02)
+    agent = PrivilegedReference(gentle=0.7, force_gain=0.01, pull_accel=0.02, deadline_margin=0.8)
     agent.reset(0)
-    agent.observe_partner({"model": "fatigued", "params": {"tolerance_n": 10.0}})
+    agent.observe_partner({"model": "fatigued", "params": {"tolerance_n": 10.0, "min_speed": 0.2, "tau_s": 10.0}})
+    left = {"path_left_m": 6.0, "time_left_s": 40.0}     # at t = 0 its pace is 0.3 m/s: 20 s, on schedule
+    assert not agent.late(0.0, 0.3, **left) and agent.late(30.0, 0.3, **left)   # tired at 30 s: 0.07 m/s
+    assert not agent.late(30.0, 0.3, None, None)
 
-    def speed(f_int, intent=0.2):
+    def speed(f_int, intent=0.2, t=30.0, **where):
         st = state(u=u, intent=intent)
-        st.update(internal_force=f_int)
+        st.update(internal_force=f_int, t=t, **(where or left))
         agent.observe_privileged(st)
         return u[0] + M[0] * float(agent.act(obs())["g1"][0])
+
+    assert speed(0.0, t=0.0) == pytest.approx(0.06, rel=1e-4)        # on schedule: at its pace
+    agent.reset(0)
+    agent.observe_partner({"model": "fatigued", "params": {"tolerance_n": 10.0, "min_speed": 0.2, "tau_s": 10.0}})
 
     v = [speed(0.0) for _ in range(3)]
     assert v[0] == pytest.approx(0.2 * 0.3 + 0.02 * 0.5, rel=1e-4)    # its pace, plus one accel-limited step
