@@ -103,6 +103,16 @@ def _record(agent: str, name: str, key: str) -> dict | None:
     return json.loads(f.read_text()) if f.exists() else None
 
 
+def _save(fig, summary: dict, name: str) -> int:
+    """Write ``docs/img/<name>.png`` and ``docs/<name>.json``."""
+    fig.tight_layout()
+    img = ROOT / "docs" / "img" / f"{name}.png"
+    fig.savefig(img, dpi=110)
+    (ROOT / "docs" / f"{name}.json").write_text(json.dumps(summary, indent=1) + "\n")
+    print(f"→ {img.relative_to(ROOT)} and docs/{name}.json")
+    return 0
+
+
 def plot(a: argparse.Namespace) -> int:
     import matplotlib
     matplotlib.use("Agg")
@@ -161,12 +171,7 @@ def plot(a: argparse.Namespace) -> int:
     fig.suptitle("SR against each partner model's difficulty parameter (oracle anchors)\na point: robot-script, one "
                  "episode per scenario of a category; dashed: the privileged reference over all nine scenarios; "
                  "grey: the id range; green band: 20-80 %", fontsize=8)
-    fig.tight_layout()
-    img = ROOT / "docs" / "img" / "partner_calibration.png"
-    fig.savefig(img, dpi=110)
-    (ROOT / "docs" / "partner_calibration.json").write_text(json.dumps(summary, indent=1) + "\n")
-    print(f"→ {img.relative_to(ROOT)} and docs/partner_calibration.json")
-    return 0
+    return _save(fig, summary, "partner_calibration")
 
 
 def _record_of(path: str) -> dict:
@@ -230,12 +235,7 @@ def protocol(a: argparse.Namespace) -> int:
     fig.suptitle(f"Protocol v2 {summary['split']}: SR per difficulty stratum (9 episodes: 3 scenarios × 3 draws) "
                  "against its mean drawn difficulty; solid: robot-script, dashed: the reference;\nbars at the "
                  "bottom: each category's id range; green band: 20-80 %", fontsize=8)
-    fig.tight_layout()
-    img = ROOT / "docs" / "img" / "partner_calibration_v2.png"
-    fig.savefig(img, dpi=110)
-    (ROOT / "docs" / "partner_calibration_v2.json").write_text(json.dumps(summary, indent=1) + "\n")
-    print(f"→ {img.relative_to(ROOT)} and docs/partner_calibration_v2.json")
-    return 0
+    return _save(fig, summary, "partner_calibration_v2")
 
 
 def main(argv=None) -> int:

@@ -65,17 +65,7 @@ class EpisodeLog:
 
     def read(self) -> dict[int, dict]:
         """``{index: entry}``, the last entry of each index; unparsable lines are skipped."""
-        out: dict[int, dict] = {}
-        if not self.path.exists():
-            return out
-        with open(self.path, encoding="utf-8") as f:
-            for line in f:
-                try:
-                    entry = json.loads(line)
-                    out[int(entry["index"])] = entry
-                except (ValueError, KeyError, TypeError):
-                    continue
-        return out
+        return {i: entries[-1] for i, entries in self.history().items()}
 
     def history(self) -> dict[int, list[dict]]:
         """``{index: [entry, …]}``, every parsable entry of each index in the order logged."""
