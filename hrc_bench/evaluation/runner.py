@@ -370,8 +370,8 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     try:
         lock = _lock(cfg, digest, agent_info["id"], behaviour)
         lock_path = out / "run.json"
-        if lock_path.exists():
-            old = json.loads(lock_path.read_text())
+        old = json.loads(lock_path.read_text()) if lock_path.exists() else None
+        if old is not None:
             diff = sorted(k for k in lock if old.get(k) != lock[k] and not (k == "behaviour_digest" and k not in old))
             if cfg.amend and diff == ["manifest_digest"]:
                 lock["amended_from"] = list(old.get("amended_from", [])) + [old["manifest_digest"]]
@@ -387,7 +387,7 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
             atomic_write_json(lock_path, lock)
 
         log = EpisodeLog(out / "episodes.jsonl")
-        amend_mode = "amended_from" in lock or "amended_from" in json.loads(lock_path.read_text())
+        amend_mode = "amended_from" in lock or "amended_from" in (old or {})   # the log may hold earlier manifests
 
         def current_entries() -> dict[int, dict]:
             """The entry that stands for each index: the last one logged, or, in a folder that was amended (the

@@ -97,9 +97,9 @@ MAX_SHIFT = 0.9
 """The largest |difficulty shift| :func:`difficulty_shift` gives (a draw keeps at least 10 % of its range)."""
 
 
-def difficulty_shift(cls: type, scenario) -> float:
-    """How far ``cls``'s difficulty draw is moved toward the hard end on ``scenario`` (a ScenarioSpec, or
-    None: 0): the scenario's ``partner_shift``, clipped to ±``MAX_SHIFT``. This is protocol v2's calibration
+def difficulty_shift(scenario) -> float:
+    """How far every model's difficulty draw is moved toward the hard end on ``scenario`` (a ScenarioSpec,
+    or None: 0): the scenario's ``partner_shift``, clipped to ±``MAX_SHIFT``. This is protocol v2's calibration
     per scenario (docs/PARTNERS.md): a scenario that is easy for every partner draws harder partners, always
     within each model's declared range (per category, ``ParamRange.by_category``)."""
     if scenario is None:
@@ -117,11 +117,10 @@ def draw_params(model: str, split: str, stratum: int, rng: np.random.Generator, 
     _check_v2(split)
     cls = (registry if registry is not None else v2_models())[model]
     ood = split == "test-ood"
-    shift, cat = difficulty_shift(cls, scenario), getattr(scenario, "category", None)
+    shift, cat = difficulty_shift(scenario), getattr(scenario, "category", None)
     out = {}
     for name, r in sorted(cls.RANGES.items()):
-        if name == cls.DIFFICULTY:
-            out[name] = r.draw(rng, ood=ood, stratum=stratum, strata=STRATA, shift=shift, category=cat)
-        else:
-            out[name] = r.draw(rng, ood=ood, category=cat)
+        hard = name == cls.DIFFICULTY    # only the difficulty parameter is stratified and shifted
+        out[name] = r.draw(rng, ood=ood, stratum=stratum if hard else None, strata=STRATA,
+                           shift=shift if hard else 0.0, category=cat)
     return out

@@ -131,9 +131,9 @@ def test_a_range_per_category_and_the_scenarios_shift_set_the_difficulty_draw():
                                             by_category={"OSP": (0.0, 5.0)}),
                   "ramp_s": ParamRange(id=(1.0, 2.0), ood=(2.0, 3.0))}
 
-    assert splits.difficulty_shift(Picky, None) == 0.0 == splits.difficulty_shift(Picky, s11)
-    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.2)) == pytest.approx(0.2)
-    assert splits.difficulty_shift(Picky, dataclasses.replace(s11, partner_shift=0.95)) == splits.MAX_SHIFT
+    assert splits.difficulty_shift(None) == 0.0 == splits.difficulty_shift(s11)
+    assert splits.difficulty_shift(dataclasses.replace(s11, partner_shift=0.2)) == pytest.approx(0.2)
+    assert splits.difficulty_shift(dataclasses.replace(s11, partner_shift=0.95)) == splits.MAX_SHIFT
     reg = {"picky": Picky}
     plain = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg)
     osp = splits.draw_params("picky", "test-id", 0, np.random.default_rng(5), reg, scenario=s11)
