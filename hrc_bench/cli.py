@@ -46,6 +46,9 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--amend", action="store_true",
                    help="resume into a folder whose manifest changed (recalibrated partners): keep the episodes "
                         "it did not change, play the others")
+    p.add_argument("--from-record", default=None, metavar="RECORD",
+                   help="seed an empty --out from a committed record of the same agent (with --amend: play only "
+                        "the episodes a recalibrated manifest changed)")
     p.add_argument("--train-seed", type=int, default=None, help="the checkpoint's training seed (leaderboard IQM)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--profile", default="eval", help="fidelity profile: eval (default, the board's) or train "
@@ -65,7 +68,7 @@ def _evaluate(a: argparse.Namespace) -> int:
                      backend=a.backend, ray_address=a.ray_address, out=out, record=a.record, replays=a.replays,
                      act_timeout_s=a.act_timeout, episode_timeout_s=a.episode_timeout,
                      retry_errors=a.retry_errors, train_seed=a.train_seed, profile=a.profile,
-                     amend=a.amend)
+                     amend=a.amend, from_record=a.from_record)
     result = evaluate(cfg, progress=not a.no_progress)
     print(summary(result))
     if a.submit:

@@ -192,7 +192,9 @@ class HRCCore:
         (task/team.py ``internal_force``, what a partner's ``tolerance_n`` is judged on; 0 after reset) and
         ``grasp_axis`` (2,): the unit line from the G1's grasp to the human's it lies along, G1 heading frame;
         ``path_left_m``: the anchor path's length from the object's closest point on it to its end [m], and
-        ``time_left_s``: the scenario's time limit minus ``t`` [s]."""
+        ``time_left_s``: the scenario's time limit minus ``t`` [s]; ``partner_velocity_ahead`` (2,) [m/s]:
+        the planar velocity the partner model's next act adds to its plan's (humans/base.py
+        ``velocity_ahead``: a noisy partner's noise), in the G1's heading frame, or None."""
         self.life.require_reset("privileged_state()")
         obj = self.world.obj.state()
         if not self.world.finite(obj):
@@ -201,10 +203,15 @@ class HRCCore:
         error, tangent = path_offset(self.cognition.path, obj.pos[:2])
         R = O.heading_rotation(self._snap.states["g1"].yaw)
         axis = grasp_axis(self.task.spec, obj.yaw)
+        ahead = getattr(self.partner, "velocity_ahead", None)
+        ahead = ahead() if ahead else None
+        if ahead is not None:      # the partner's heading frame → world → the G1's heading frame
+            ahead = R @ O.heading_rotation(self._snap.states["human"].yaw).T @ np.asarray(ahead, float)[:2]
         return {"t": t, "g1_nominal": self.nominal("g1", obj), "partner_intent": intent(t) if intent else None,
                 "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": self.task.spec.object.kind,
                 "internal_force": self._squeeze(axis), "grasp_axis": R @ axis,
-                "path_left_m": path_left(self.cognition.path, obj.pos[:2]), "time_left_s": self.spec.time_limit - t}
+                "path_left_m": path_left(self.cognition.path, obj.pos[:2]), "time_left_s": self.spec.time_limit - t,
+                "partner_velocity_ahead": ahead}
 
     def applied_actions(self) -> dict:
         """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's

@@ -64,6 +64,7 @@ class EvalConfig:
     protocol: str | None = None              #: "v1" or "v2"; None: the split's (manifest.protocol_of)
     profile: str = "eval"                    #: fidelity profile of the env (env/config.py PROFILES; board: eval)
     amend: bool = False                      #: resume into a folder whose manifest changed (:func:`spec_matches`)
+    from_record: str | None = None           #: seed an empty ``out`` from this record's episodes (:func:`seed_from_record`)
 
     def resolved(self) -> "EvalConfig":
         if self.backend not in ("local", "ray"):
@@ -273,7 +274,9 @@ def spec_matches(entry: dict, spec: EpisodeSpec, errors: bool = False) -> bool:
     same episode (what an amended folder keeps as that episode's current entry, for ``--retry-errors``)."""
     if entry.get("error") is not None and not errors:
         return False
-    params = ((entry.get("env_describe") or {}).get("partner") or {}).get("params")
+    params = entry.get("partner_params")    # an entry seeded from a record carries the parameters it played
+    if params is None:
+        params = ((entry.get("env_describe") or {}).get("partner") or {}).get("params")
     if params is None:
         return False
     same = (entry.get("scenario_id") == spec.scenario_id and int(entry.get("episode", -1)) == spec.episode
@@ -282,6 +285,52 @@ def spec_matches(entry: dict, spec: EpisodeSpec, errors: bool = False) -> bool:
             and [round(float(x), 6) for x in entry.get("start_perturbation", ())]
             == [round(float(x), 6) for x in spec.start_perturbation])
     return same and all(json.dumps(params.get(k)) == json.dumps(v) for k, v in spec.partner.get("params", {}).items())
+
+
+def seed_from_record(out: Path, record: dict, lock: dict, source: str = "") -> None:
+    """Turn an empty run folder into the run a committed record came from, so that ``--amend`` re-plays only
+    the episodes a changed manifest changed (run folders are not committed; a record is, and it keeps every
+    episode's seeds, perturbation and drawn partner parameters).
+
+    It writes ``run.json`` (this run's lock ``lock`` with the record's manifest digest, and ``seeded_from``)
+    and ``episodes.jsonl`` (the record's episodes; the first of each scenario carries the record's env
+    description). The record must be of the same agent, checkpoint, anchors, split, fidelity profile and
+    behaviour digest as this run, played on the same CPU model: only then would a kept episode play again
+    bit for bit (:func:`spec_matches`).
+
+    Raises:
+        ResultFileError: ``out`` already holds a run, or the record differs from this run (the field and both
+            values named)."""
+    from hrc_bench.evaluation.behaviour import cpu_model
+
+    if (out / "run.json").exists() or (out / "episodes.jsonl").exists():
+        raise ResultFileError(f"{out} already holds a run; --from-record seeds an empty folder (resume this one "
+                              f"without --from-record, or use another --out)")
+    agent, pkg, cfg = record.get("agent", {}), record.get("package", {}), record.get("config", {})
+    theirs = {"agent_id": agent.get("id"), "checkpoint_sha256": agent.get("checkpoint_sha256"),
+              "anchors": record.get("anchors"), "split": record.get("split"),
+              "profile": cfg.get("profile", "eval"), "behaviour_digest": pkg.get("behaviour_digest"),
+              "cpu": pkg.get("cpu")}
+    ours = {**{k: lock.get(k) for k in theirs}, "profile": lock.get("profile", "eval"), "cpu": cpu_model()}
+    for k in theirs:
+        if theirs[k] != ours[k]:
+            why = (" (its episodes would not play again bit for bit here)" if k in ("behaviour_digest", "cpu")
+                   else "")
+            raise ResultFileError(f"{source or 'the record'} cannot seed this run: its {k} is {theirs[k]!r}, this "
+                                  f"run's is {ours[k]!r}{why}")
+    first: set[str] = set()
+    lines = []
+    for e in sorted(record.get("episodes", []), key=lambda e: e["index"]):
+        e = dict(e)
+        sid = e["scenario_id"]
+        if sid not in first and sid in record.get("env", {}):
+            first.add(sid)
+            e["env_describe"] = {**record["env"][sid], "scenario": record["scenarios"][sid]["spec"]}
+        lines.append(json.dumps(e, sort_keys=True))
+    (out / "episodes.jsonl").write_text("".join(line + "\n" for line in lines))
+    atomic_write_json(out / "run.json", {**lock, "manifest_digest": record["manifest"]["digest"],
+                                         "seeded_from": {"record": source, "created": record.get("created"),
+                                                         "git_commit": pkg.get("git_commit")}})
 
 
 def _claim(out: Path):
@@ -370,10 +419,15 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
     try:
         lock = _lock(cfg, digest, agent_info["id"], behaviour)
         lock_path = out / "run.json"
+        if cfg.from_record:
+            seed_from_record(out, records.load(cfg.from_record), lock, source=str(cfg.from_record))
         old = json.loads(lock_path.read_text()) if lock_path.exists() else None
         if old is not None:
-            diff = sorted(k for k in lock if old.get(k) != lock[k] and not (k == "behaviour_digest" and k not in old))
+            history = ("amended_from", "seeded_from")     # how the folder came to be, not what it must match
+            keys = (set(lock) | set(old)) - set(history)
+            diff = sorted(k for k in keys if old.get(k) != lock.get(k) and not (k == "behaviour_digest" and k not in old))
             if cfg.amend and diff == ["manifest_digest"]:
+                lock.update({k: old[k] for k in history if k in old})
                 lock["amended_from"] = list(old.get("amended_from", [])) + [old["manifest_digest"]]
                 atomic_write_json(lock_path, lock)
             elif diff:

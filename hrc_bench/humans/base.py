@@ -154,6 +154,9 @@ class PartnerModel(Protocol):
     # it means to walk at over the policy period starting at ``t`` [s] (its next act()), or None when that
     # depends on what it will feel (a follower). Privileged: only a reference row reads it
     # (``HRCCore.privileged_state``), never a contestant's observation.
+    # Optional: ``velocity_ahead() -> np.ndarray | None``: the (3,) [v_x, v_y, ω] [m/s, rad/s] its next act()
+    # adds to the plan's command beyond ``intent``, in its own heading frame (a noisy partner's velocity noise,
+    # drawn from a copy of its rng), or None. Privileged, like ``intent``; reading it changes nothing.
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         """Start an episode of ``scenario``; draw any randomness from ``rng`` only."""

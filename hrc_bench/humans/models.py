@@ -82,6 +82,11 @@ class _Model:
         None if that depends on what it feels (humans/base.py ``PartnerModel.intent``; privileged)."""
         return None
 
+    def velocity_ahead(self) -> np.ndarray | None:
+        """The (3,) [v_x, v_y, ω] its next act() adds to the plan's beyond :meth:`intent`, its own heading
+        frame [m/s, rad/s], or None: nothing (humans/base.py; privileged)."""
+        return None
+
 
 class Leader(_Model):
     name = "leader"
@@ -258,7 +263,12 @@ class Noisy(_Model):
         return _to_action(u, ctx)
 
     def intent(self, t: float) -> float:
-        return lead_factor(t)      # its noise is drawn when it acts: no one knows it before
+        return lead_factor(t)      # its noise is drawn when it acts; :meth:`velocity_ahead` peeks at it
+
+    def velocity_ahead(self) -> np.ndarray:
+        """The velocity noise its next act() draws (its first draw there), read from a copy of its rng, so
+        reading it changes nothing."""
+        return copy.deepcopy(self.rng).normal(0.0, self.p.vel_std, 3)
 
 
 class Drifter(_Model):

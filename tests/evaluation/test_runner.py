@@ -254,6 +254,9 @@ def test_spec_matches_compares_seeds_perturbation_and_drawn_parameters():
         assert not spec_matches({**entry, key: value}, spec), key
     other = {**entry, "env_describe": {"partner": {"params": {"ramp_s": 1.6}}}}
     assert not spec_matches(other, spec)
+    seeded = {k: v for k, v in entry.items() if k != "env_describe"}      # a record's entry: its drawn params
+    assert spec_matches({**seeded, "partner_params": {"ramp_s": 1.5}}, spec)
+    assert not spec_matches({**seeded, "partner_params": {"ramp_s": 1.6}}, spec)
 
 
 def test_a_record_names_its_training_track():
@@ -293,3 +296,43 @@ def test_a_second_evaluation_into_a_folder_being_written_is_refused(tmp_path):
     with pytest.raises(ResultFileError, match="differs in agent"):
         evaluate(bad, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
     assert evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False).ran == 0  # freed on error
+
+
+def test_a_record_seeds_an_amend_that_plays_only_what_changed(tmp_path):
+    """Run folders are not committed, records are: --from-record turns an empty folder into the record's run,
+    so --amend plays only the episodes a recalibrated manifest changed and keeps the others from the record;
+    the lock says where it came from. A record of another agent, another behaviour digest or another CPU
+    cannot seed a run, and a folder that holds a run is not overwritten."""
+    import dataclasses
+
+    from hrc_bench.errors import ResultFileError
+    cfg = EvalConfig(agent="_eval_fakes:ZeroAgent", scenarios="S11", episodes=3, workers=0, out=str(tmp_path / "a"))
+    first = evaluate(cfg, env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
+    changed = [dict(p, params={"pause": 0.9}) if p["model"] == "hesitant" else p for p in PARTNERS]
+    seeded = dataclasses.replace(cfg, out=str(tmp_path / "b"), amend=True, from_record=str(first.path))
+    again = evaluate(seeded, env_factory=FakeEnvFactory(), partners=changed, progress=False)
+    assert (again.ran, again.skipped) == (1, 2)
+    kept = {e["index"]: e for e in first.record["episodes"]}
+    for e in again.record["episodes"]:
+        if e["partner_id"].startswith("hesitant"):
+            assert e["partner_params"] == {"pause": 0.9}
+        else:                                                  # the record's own entries, carried over
+            assert {k: v for k, v in e.items() if k != "partner_params"} == \
+                   {k: v for k, v in kept[e["index"]].items() if k != "partner_params"}
+    assert again.record["scenarios"] == first.record["scenarios"]
+    lock = json.loads((tmp_path / "b" / "run.json").read_text())
+    assert lock["amended_from"] == [first.record["manifest"]["digest"]]
+    assert lock["seeded_from"]["record"] == str(first.path)
+    with pytest.raises(ResultFileError, match="already holds a run"):
+        evaluate(seeded, env_factory=FakeEnvFactory(), partners=changed, progress=False)
+    for field, value in (("behaviour_digest", "0" * 64), ("cpu", "another CPU")):
+        rec = json.loads(first.path.read_text())
+        rec["package"][field] = value
+        bad = tmp_path / f"bad-{field}.json"
+        bad.write_text(json.dumps(rec))
+        with pytest.raises(ResultFileError, match=f"its {field} is .*bit for bit"):
+            evaluate(dataclasses.replace(seeded, out=str(tmp_path / field), from_record=str(bad)),
+                     env_factory=FakeEnvFactory(), partners=changed, progress=False)
+    other = dataclasses.replace(seeded, agent="_eval_fakes:CrashingAgent", out=str(tmp_path / "c"))
+    with pytest.raises(ResultFileError, match="its agent_id"):
+        evaluate(other, env_factory=FakeEnvFactory(), partners=changed, progress=False)

@@ -66,3 +66,20 @@ def test_noisy_intent_is_its_ramp_the_noise_is_not_known_in_advance():
     m = start("noisy", vel_std=0.1, tremor_m=0.0)
     intent, share = walked_share(m, 5.0)
     assert intent == pytest.approx(1.0) and share[0] != pytest.approx(1.0)
+
+
+def test_velocity_ahead_is_the_noise_the_next_act_adds_and_reading_it_changes_nothing():
+    """A noisy partner's ``velocity_ahead()`` is the velocity its next act() adds to the leader's command
+    (the privileged reference moves with it); reading it twice, or not at all, gives the same acts."""
+    peeked, plain = start("noisy", vel_std=0.2), start("noisy", vel_std=0.2)
+    for k in range(6):
+        t = 0.5 * (k + 4)                   # past the ramp: the plan's command is lead_factor(t) = 1
+        ahead = peeked.velocity_ahead()
+        assert np.array_equal(ahead, peeked.velocity_ahead())
+        ctx = PartnerContext(t=t, dt=0.5, u_base=U_BASE.copy(), scale=SCALE, hand_force=np.zeros((2, 3)),
+                             heading=0.0)
+        a = peeked.act(np.zeros(210, np.float32), ctx)
+        u = U_BASE + SCALE * a
+        assert np.allclose(u[:3] - U_BASE[:3], np.clip(ahead, -SCALE[:3], SCALE[:3]))
+        assert np.array_equal(a, plain.act(np.zeros(210, np.float32), ctx))
+    assert start("leader").velocity_ahead() is None
