@@ -46,8 +46,13 @@ controller it adds two residuals to the G1's command (u = u_base + M·a, ``Actio
 - **Moving with a noisy partner** (privileged-v5): a noisy partner adds a random velocity to its command
   every policy period (humans/models.py ``Noisy``); the privileged state tells what it will add over the
   coming one (``partner_velocity_ahead``, the G1's heading frame) and the G1 walks with it,
-  a_{vx,vy} += ``comply`` · v_ahead / M, so the object is not stretched and squeezed between them (what cost
-  privileged-v4 17 of its 63 test-id losses, all of them balance). ``comply = 0`` is privileged-v4.
+  a_{vx,vy} += ``comply`` · v_ahead / M, so the object is not stretched and squeezed between them (noisy
+  partners cost privileged-v4 17 of its 63 test-id losses, all of them balance), with the objects of
+  ``comply_kinds`` only (the long board): a one-off probe on the 54 noisy test-id episodes of SCT and SLH
+  won SLH 26 of 27 against v4's 23 and SCT (a carried table) 16 against 18, two of those collisions at
+  S21's gate. ``comply = 0`` is privileged-v4. (Tried and not kept: trimming a leader's pace by the internal force, to stop lagging it,
+  lost 3 more of the 54 leader episodes of OSP and SLH to collisions and saved none of S32's drops: there a
+  leader above ~0.86 of the plan's pace walks faster than the G1 can side-step, docs/PARTNERS.md.)
 
 It reads only the privileged state (and the partner's identity), which no contestant gets; without it
 (``observe_privileged`` not called) it is robot-script. ``privileged-v0`` had a "wait for a stopped partner" rule on the measured partner velocity
@@ -77,27 +82,27 @@ class PrivilegedReference:
                  v_max: float = 0.2, dt: float = 0.5, match: float = 1.0, b_ref: float = 30.0,
                  lead_max: float = 1.8, gentle: float = 0.7, v_min: float = 0.08, accel_share: float = 0.2,
                  force_gain: float = 0.01, pull_accel: float = 0.02, cap: bool = True,
-                 deadline_margin: float = 0.8, comply: float = 1.0, trim_max: float = 0.2):
+                 deadline_margin: float = 0.8, comply: float = 1.0,
+                 comply_kinds: tuple = ("long",)):
         self.kp, self.ki, self.i_max, self.v_max = float(kp), float(ki), float(i_max), float(v_max)
         self.dt, self.match, self.b_ref, self.lead_max = float(dt), float(match), float(b_ref), float(lead_max)
         self.gentle, self.v_min, self.accel_share = float(gentle), float(v_min), float(accel_share)
         self.force_gain, self.pull_accel, self.cap = float(force_gain), float(pull_accel), bool(cap)
         self.deadline_margin = float(deadline_margin)
-        self.comply, self.trim_max = float(comply), float(trim_max)
-        self.trim = 0.0
+        self.comply, self.comply_kinds = float(comply), tuple(comply_kinds)
         self.config = {"kp_1_s": self.kp, "ki_1_s2": self.ki, "i_max_m_s": self.i_max, "v_max_m_s": self.v_max,
                        "dt_s": self.dt, "match": self.match, "b_ref_n_s_m": self.b_ref, "lead_max": self.lead_max,
                        "gentle": self.gentle, "v_min_m_s": self.v_min, "accel_share": self.accel_share,
                        "force_gain_m_s2_n": self.force_gain, "pull_accel_m_s2": self.pull_accel,
                        "follower_cap": self.cap, "deadline_margin": self.deadline_margin,
-                       "comply": self.comply, "trim_max_m_s": self.trim_max}
+                       "comply": self.comply, "comply_kinds": list(self.comply_kinds)}
         self.speed = 0.0
         self.partner: dict = {}
         self.state: dict | None = None
         self.integral = 0.0
 
     def reset(self, seed: int) -> None:
-        self.integral, self.partner, self.state, self.speed, self.trim = 0.0, {}, None, 0.0, 0.0
+        self.integral, self.partner, self.state, self.speed = 0.0, {}, None, 0.0
 
     def observe_partner(self, partner: dict) -> None:
         """The episode's partner ``{"id", "model", "params", ...}`` (privileged information)."""
@@ -185,27 +190,6 @@ class PrivilegedReference:
         self.speed = float(np.clip(max(self.speed, lo) + dv, lo, max(lo, speed_nom)))
         return self.speed / speed_nom
 
-    def trimmed(self, intent: float, speed_nom: float, internal_force: float | None, ahead: float = 1.0) -> float:
-        """``intent`` trimmed by the internal force f of the last period, for a partner with an intent and a
-        known ``tolerance_n`` T: walking at its pace the G1 still lags it (pulled, f < 0) or runs into it
-        (f > 0) while its gait catches up, and the partner lets go once |f| > T for its patience. Beyond
-        ½·``gentle``·T the G1 walks faster when it lags and slower when it runs ahead, an integral
-        w ← clip(w − ``force_gain``·d·f·dt, ±``trim_max``) [m/s], d = ``ahead`` ∈ [−1, 1] the cosine between the
-        line from the G1's grasp to the partner's and the direction of travel (1: the partner walks in front, so
-        being pulled means lagging; −1: the G1 walks in front, as on S31, so being pushed means lagging);
-        within it w decays (×0.8 per period). Returns
-        intent + w / speed_nom; ``intent`` unchanged without a tolerance or when ``trim_max`` is 0."""
-        tol = (self.partner.get("params") or {}).get("tolerance_n")
-        if not tol or not self.trim_max or speed_nom <= 1e-6:
-            return float(intent)
-        f = float(internal_force or 0.0)
-        if abs(f) > 0.5 * self.gentle * float(tol):
-            self.trim = float(np.clip(self.trim - self.force_gain * float(ahead) * f * self.dt,
-                                      -self.trim_max, self.trim_max))
-        else:
-            self.trim *= 0.8
-        return max(0.0, float(intent) + self.trim / speed_nom)
-
     def act(self, observations: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         a = np.zeros(11, dtype=np.float64)
         st = self.state
@@ -223,17 +207,12 @@ class PrivilegedReference:
                                       st.get("internal_force"))
             else:
                 sp = float(np.hypot(*u[:2]))
-                late = self.late(float(st.get("t", 0.0)), sp, st.get("path_left_m"), st.get("time_left_s"))
-                if self.partner.get("model") == "fatigued" and late:
-                    f = self.pull_share(float(f), sp, st.get("internal_force"), late)
-                else:
-                    self.speed = float(f) * sp        # (what pull_share starts from once the partner is late)
-                    ahead = float(np.asarray(st.get("grasp_axis", (1.0, 0.0)), float) @ np.array([tx, ty]))
-                    f = self.trimmed(float(f), sp, st.get("internal_force"), ahead)
+                f = self.pull_share(float(f), sp, st.get("internal_force"),
+                                    self.late(float(st.get("t", 0.0)), sp, st.get("path_left_m"), st.get("time_left_s")))
             if self.match:
                 a[:3] += self.match * (float(f) - 1.0) * u[:3] / M[:3]
             ahead = st.get("partner_velocity_ahead")
-            if ahead is not None and self.comply and st.get("object_kind") != "cart":   # a carried load: walk
-                # with what a noisy partner is about to add (a cart rolls, and moved with the noise it hit walls)
+            if ahead is not None and self.comply and st.get("object_kind") in self.comply_kinds:   # walk with
+                # what a noisy partner is about to add (the long board; the table lost more than it won)
                 a[:2] += self.comply * np.asarray(ahead, float)[:2] / M[:2]
         return {"g1": np.clip(a, -1.0, 1.0).astype(np.float32)}

@@ -92,7 +92,8 @@ class Leader(_Model):
     name = "leader"
     id = "leader-v0"
     DIFFICULTY = "tolerance_n"
-    RANGES = {"speed_scale": R(id=(0.8, 1.5), ood=(1.5, 1.8)), "ramp_s": R(id=(1.0, 3.0), ood=(0.3, 1.0), harder="low"),
+    RANGES = {"speed_scale": R(id=(0.8, 1.5), ood=(1.5, 1.8),   # SLH: docs/PARTNERS.md (the G1 side-steps 0.3 m/s)
+                               by_category={"SLH": (0.8, 1.0)}), "ramp_s": R(id=(1.0, 3.0), ood=(0.3, 1.0), harder="low"),
               "tolerance_n": R(id=(6.0, 16.0), ood=(16.0, 24.0), harder="low")}
 
     @dataclass
@@ -246,7 +247,9 @@ class Noisy(_Model):
     name = "noisy"
     id = "noisy-v0"
     DIFFICULTY = "vel_std"
-    RANGES = {"vel_std": R(id=(0.05, 0.30), ood=(0.30, 0.40)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
+    RANGES = {"vel_std": R(id=(0.05, 0.40), ood=(0.40, 0.50),      # calibrated: docs/PARTNERS.md
+                           by_category={"OSP": (0.05, 0.30), "SCT": (0.05, 0.30), "SLH": (0.20, 0.40)}),
+              "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
 
     @dataclass
     class Params:
@@ -298,7 +301,8 @@ class Fatigued(_Model):
     id = "fatigued-v0"
     DIFFICULTY = "tolerance_n"
     RANGES = {"min_speed": R(id=(0.15, 0.6), ood=(0.6, 0.8), harder="low"),
-              "tolerance_n": R(id=(5.0, 18.0), ood=(18.0, 26.0), harder="low", by_category={"OSP": (5.0, 14.0)}),
+              "tolerance_n": R(id=(5.0, 18.0), ood=(18.0, 26.0), harder="low",
+                               by_category={"OSP": (5.0, 14.0), "SLH": (5.0, 16.0)}),
               "tau_s": R(id=(8.0, 45.0), ood=(4.0, 8.0), harder="low"),
               "drag": R(id=(0.0, 0.9), ood=(0.9, 1.0))}
 

@@ -90,8 +90,21 @@ def test_evaluation_hands_it_the_real_envs_privileged_state():
         st = env.privileged_state()
         assert st["partner_intent"] > 0.0
         assert st["internal_force"] != 0.0 and np.isfinite(st["internal_force"])
+        assert st["partner_velocity_ahead"] is None                           # a hesitant partner adds nothing
     finally:
         env.close()
+    noisy = hrc_bench.parallel_env("HRC-S31-v0", human="noisy", learners=("g1",))
+    try:                                       # S31: the two face each other, so the partner's x is the G1's −x
+        noisy.reset(seed=3)
+        n = noisy.core.partner.velocity_ahead()[:2]
+        yaw = {k: np.arctan2(2 * (q[6] * q[5] + q[3] * q[4]), 1 - 2 * (q[4] ** 2 + q[5] ** 2))
+               for k, q in noisy.poses().items()}
+        d = yaw["human"] - yaw["g1"]                  # the partner's frame seen from the G1's (≈ π here)
+        assert abs(abs(d) - np.pi) < 0.2
+        rot = np.array([[np.cos(d), -np.sin(d)], [np.sin(d), np.cos(d)]])
+        np.testing.assert_allclose(noisy.privileged_state()["partner_velocity_ahead"], rot @ n, atol=1e-6)
+    finally:
+        noisy.close()
     follower = hrc_bench.parallel_env("HRC-S21-v0", human="follower", learners=("g1",))
     try:
         follower.reset(seed=3)
@@ -218,3 +231,22 @@ def test_a_follower_is_never_led_faster_than_it_walks_feeling_gentle_T():
     assert speed(None) == pytest.approx(cap)               # it follows now: down to the cap at once
     assert max(speed(None) for _ in range(20)) == pytest.approx(cap)
     assert agent.follower_cap(3.0) == 0.05                 # a tolerance below the deadband: v_min
+
+
+def test_v5_walks_with_a_noisy_partners_coming_velocity_on_a_carried_load_only():
+    """privileged-v5: the velocity a noisy partner is about to add (privileged state, G1 frame) is added to
+    the G1's command with the long board; with a cart or a table, or with comply=0 (privileged-v4), not."""
+    from hrc_bench_agents.privileged import M
+    agent = PrivilegedReference()
+    agent.reset(0)
+    agent.observe_partner({"id": "noisy-test-id-0", "model": "noisy", "params": {"vel_std": 0.2}})
+    st = {**state(), "partner_velocity_ahead": np.array([0.06, -0.04]), "object_kind": "long"}
+    agent.observe_privileged(st)
+    np.testing.assert_allclose(agent.act(obs())["g1"][:2] * M[:2], [0.06, -0.04], atol=1e-6)
+    for kind in ("cart", "box"):
+        agent.observe_privileged({**st, "object_kind": kind})
+        assert not agent.act(obs())["g1"].any()
+    v4 = PrivilegedReference(comply=0.0)
+    v4.reset(0)
+    v4.observe_privileged(st)
+    assert not v4.act(obs())["g1"].any()
