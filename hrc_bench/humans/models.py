@@ -247,9 +247,7 @@ class Noisy(_Model):
     name = "noisy"
     id = "noisy-v0"
     DIFFICULTY = "vel_std"
-    RANGES = {"vel_std": R(id=(0.05, 0.40), ood=(0.40, 0.50),      # calibrated: docs/PARTNERS.md
-                           by_category={"OSP": (0.05, 0.30), "SCT": (0.05, 0.30), "SLH": (0.20, 0.40)}),
-              "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
+    RANGES = {"vel_std": R(id=(0.05, 0.30), ood=(0.30, 0.40)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
 
     @dataclass
     class Params:
