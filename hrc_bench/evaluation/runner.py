@@ -298,12 +298,17 @@ def seed_from_record(out: Path, record: dict, lock: dict, source: str = "") -> N
     behaviour digest as this run, played on the same CPU model: only then would a kept episode play again
     bit for bit (:func:`spec_matches`).
 
+    A folder this record seeded before is left as it is, so the same command line resumes it.
+
     Raises:
-        ResultFileError: ``out`` already holds a run, or the record differs from this run (the field and both
+        ResultFileError: ``out`` already holds another run, or the record differs from this run (the field and both
             values named)."""
     from hrc_bench.evaluation.behaviour import cpu_model
 
     if (out / "run.json").exists() or (out / "episodes.jsonl").exists():
+        held = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
+        if (held.get("seeded_from") or {}).get("record") == source:
+            return                # seeded from this record before: the same command line resumes it
         raise ResultFileError(f"{out} already holds a run; --from-record seeds an empty folder (resume this one "
                               f"without --from-record, or use another --out)")
     agent, pkg, cfg = record.get("agent", {}), record.get("package", {}), record.get("config", {})

@@ -259,17 +259,21 @@ class Noisy(_Model):
     def act(self, obs, ctx):
         self.feel(ctx)
         u = lead(ctx)
-        u[:3] += self.rng.normal(0.0, self.p.vel_std, 3)
+        u[:3] += self._velocity_noise(self.rng)
         u[5:11] += self.rng.normal(0.0, self.p.tremor_m, 6)
         return _to_action(u, ctx)
 
     def intent(self, t: float) -> float:
         return lead_factor(t)      # its noise is drawn when it acts; :meth:`velocity_ahead` peeks at it
 
+    def _velocity_noise(self, rng: np.random.Generator) -> np.ndarray:
+        """The (3,) velocity noise of one act, its first draw there: the one rule act() and
+        :meth:`velocity_ahead` share."""
+        return rng.normal(0.0, self.p.vel_std, 3)
+
     def velocity_ahead(self) -> np.ndarray:
-        """The velocity noise its next act() draws (its first draw there), read from a copy of its rng, so
-        reading it changes nothing."""
-        return copy.deepcopy(self.rng).normal(0.0, self.p.vel_std, 3)
+        """The velocity noise its next act() draws, read from a copy of its rng, so reading it changes nothing."""
+        return self._velocity_noise(copy.deepcopy(self.rng))
 
 
 class Drifter(_Model):

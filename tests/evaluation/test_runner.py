@@ -301,8 +301,8 @@ def test_a_second_evaluation_into_a_folder_being_written_is_refused(tmp_path):
 def test_a_record_seeds_an_amend_that_plays_only_what_changed(tmp_path):
     """Run folders are not committed, records are: --from-record turns an empty folder into the record's run,
     so --amend plays only the episodes a recalibrated manifest changed and keeps the others from the record;
-    the lock says where it came from. A record of another agent, another behaviour digest or another CPU
-    cannot seed a run, and a folder that holds a run is not overwritten."""
+    the lock says where it came from, and the same command again resumes it. A record of another agent,
+    another behaviour digest or another CPU cannot seed a run, and a folder of another run is not overwritten."""
     import dataclasses
 
     from hrc_bench.errors import ResultFileError
@@ -323,8 +323,10 @@ def test_a_record_seeds_an_amend_that_plays_only_what_changed(tmp_path):
     lock = json.loads((tmp_path / "b" / "run.json").read_text())
     assert lock["amended_from"] == [first.record["manifest"]["digest"]]
     assert lock["seeded_from"]["record"] == str(first.path)
-    with pytest.raises(ResultFileError, match="already holds a run"):
-        evaluate(seeded, env_factory=FakeEnvFactory(), partners=changed, progress=False)
+    assert evaluate(seeded, env_factory=FakeEnvFactory(), partners=changed, progress=False).ran == 0  # resumes
+    with pytest.raises(ResultFileError, match="already holds a run"):     # a folder of another run is kept
+        evaluate(dataclasses.replace(seeded, out=str(tmp_path / "a")), env_factory=FakeEnvFactory(),
+                 partners=changed, progress=False)
     for field, value in (("behaviour_digest", "0" * 64), ("cpu", "another CPU")):
         rec = json.loads(first.path.read_text())
         rec["package"][field] = value
