@@ -247,7 +247,9 @@ class Noisy(_Model):
     name = "noisy"
     id = "noisy-v0"
     DIFFICULTY = "vel_std"
-    RANGES = {"vel_std": R(id=(0.05, 0.30), ood=(0.30, 0.40)), "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03))}
+    RANGES = {"vel_std": R(id=(0.05, 0.30), ood=(0.30, 0.40),     # SLH: docs/PARTNERS.md (session 13)
+                           by_category={"SLH": (0.15, 0.30)}),
+              "tremor_m": R(id=(0.005, 0.02), ood=(0.02, 0.03), by_category={"SLH": (0.015, 0.02)})}
 
     @dataclass
     class Params:
