@@ -44,6 +44,11 @@ class EgoMapConfig:
     self_margin: float = 0.15  #: hits this close to the own formation are the formation's [m]
     self_free_m: float = 0.30  #: the own formation grown by this much is assumed free (the agents stand
                                #: there and feel no contact); a ray hit inside it still marks an obstacle
+    hit_px: float = 1.5        #: radius of the obstacle disc drawn at a ray hit [pixels]
+    jump_m: float | None = None  #: neighbouring rays whose lengths differ by more than this [m] leave the
+                               #: wedge between them unknown (only the rays themselves are free): an
+                               #: obstacle's edge lies there, and its corner may reach into the wedge
+                               #: nearer than either ray's length. None: every wedge filled (vision-v0)
 
     @property
     def n(self) -> int:
@@ -152,10 +157,11 @@ def build(view: AgentView, cfg: EgoMapConfig = EgoMapConfig()) -> EgoMap:
     for i in range(n):
         j = (i + 1) % n
         m = min(d[i], d[j])
-        a = np.array([[p.x + m * math.cos(ang[i]), p.y + m * math.sin(ang[i])],
-                      [p.x + m * math.cos(ang[j]), p.y + m * math.sin(ang[j])]])
-        tri = np.vstack([o_px, em.world_to_px(a)])
-        cv2.fillConvexPoly(free, np.round(tri * (1 << sh)).astype(np.int32), 1, cv2.LINE_8, sh)
+        if cfg.jump_m is None or abs(d[i] - d[j]) <= cfg.jump_m:
+            a = np.array([[p.x + m * math.cos(ang[i]), p.y + m * math.sin(ang[i])],
+                          [p.x + m * math.cos(ang[j]), p.y + m * math.sin(ang[j])]])
+            tri = np.vstack([o_px, em.world_to_px(a)])
+            cv2.fillConvexPoly(free, np.round(tri * (1 << sh)).astype(np.int32), 1, cv2.LINE_8, sh)
         e = em.world_to_px(ends[i:i + 1])[0]
         cv2.line(free, _pt(o_px, sh), _pt(e, sh), 1, 2, cv2.LINE_8, sh)
     o = view.object_pose
@@ -168,7 +174,7 @@ def build(view: AgentView, cfg: EgoMapConfig = EgoMapConfig()) -> EgoMap:
     wall = hit & ~own
     for i in np.flatnonzero(wall):
         e = em.world_to_px(ends[i:i + 1])[0]
-        cv2.circle(occ, _pt(e, sh), int(1.5 * (1 << sh)), 1, -1, cv2.LINE_8, sh)
+        cv2.circle(occ, _pt(e, sh), int(cfg.hit_px * (1 << sh)), 1, -1, cv2.LINE_8, sh)
         j = (i + 1) % n
         if wall[j] and np.hypot(*(ends[j] - ends[i])) < cfg.join_m:
             cv2.line(occ, _pt(e, sh), _pt(em.world_to_px(ends[j:j + 1])[0], sh), 1, 2, cv2.LINE_8, sh)

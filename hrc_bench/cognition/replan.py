@@ -32,7 +32,10 @@ class ReplanRule:
     """When to replan. Any of: ``period_s`` [s] since the last plan (None: never by time); the object strays
     more than ``stray_m`` [m] from the anchor path (None: the scenario's ``corridor_half_width``); an anchor
     is reached (``on_anchor_reached``; reached = within ``reach_m`` [m], or closer to the next anchor than the
-    reached one is)."""
+    reached one is). Besides the rule, providers that plan only inside the map the agents have seen (both
+    declare ``frontier_replan_s`` [s] and report ``last_frontier_index``, e.g. ``vision-v1``) are asked again
+    when the object heads for the last anchor inside that map, at most every ``frontier_replan_s``: the
+    anchors beyond it are a straight guess at the goal ("frontier")."""
 
     period_s: float | None = 4.0
     stray_m: float | None = None
@@ -66,6 +69,7 @@ class CognitionLayer:
         self.sources: dict[str, str] = {}
         self.scenario: ScenarioSpec | None = None
         self._origin = np.zeros(3)
+        self._known: int | None = None   # anchors[:_known] lie in the map the agents have seen (frontier providers)
 
     @classmethod
     def make(cls, spec="oracle", rule: ReplanRule | None = None, **provider_kwargs) -> "CognitionLayer":
@@ -96,6 +100,9 @@ class CognitionLayer:
         if props[0].shape != props[1].shape or not np.allclose(props[0], props[1]):
             chk = FormationChecker(perceived_walls(vs.values()), formation_of(vs["g1"]))
         self.anchors = reconcile(props, start=start, checker=chk)
+        known = [getattr(p, "last_frontier_index", None) for p in self.providers.values()
+                 if getattr(p, "frontier_replan_s", None) is not None]
+        self._known = min(known) if len(known) == len(self.providers) else None
         self._origin = start
         self.index = 0
         self.last_plan_t, self.last_reason = float(t), reason
@@ -126,10 +133,16 @@ class CognitionLayer:
             reason = "stray"
         elif r.on_anchor_reached and reached:
             reason = "anchor reached"
+        elif (self._known is not None and self._known < len(self.anchors) and self.index >= self._known - 1
+              and t - self.last_plan_t >= self._frontier_s() - 1e-9):
+            reason = "frontier"
         if reason is None:
             return False
         self._plan(t, views, reason)
         return True
+
+    def _frontier_s(self) -> float:
+        return max(float(p.frontier_replan_s) for p in self.providers.values())
 
     def next_anchors(self, obj_pose=None, L: int = 5) -> np.ndarray:
         """The ``L`` upcoming anchors (L, 3), world frame, padded with the last (the goal)."""

@@ -19,7 +19,10 @@ Per plan (agent i, with the partner's view as exchanged, ``AgentView.partner``):
 """
 from __future__ import annotations
 
+import collections
+import hashlib
 import math
+import time
 from dataclasses import dataclass, field
 
 import cv2
@@ -29,7 +32,10 @@ from scipy.sparse.csgraph import dijkstra
 
 from hrc_bench.cognition.base import AgentView
 from hrc_bench.cognition.egomap import FREE, OCCUPIED, EgoMapConfig, build, formation_of
-from hrc_bench.cognition.paths import ANCHOR_SPACING, densify, tangent_yaws
+from hrc_bench.cognition.footprint import Formation, wrap
+from hrc_bench.cognition.lattice import LatticeConfig, LatticeSpace, lattice_step
+from hrc_bench.cognition.oracle import goal_nodes
+from hrc_bench.cognition.paths import ANCHOR_SPACING, YAW_WEIGHT, densify, tangent_yaws
 from hrc_bench.scenario import ScenarioSpec
 
 
@@ -46,6 +52,7 @@ class VisionConfig:
     simplify_m: float = 0.15    #: Douglas–Peucker tolerance [m]
     frontier_m: float = 0.3     #: frontier: within need + this of unknown space, and as far from obstacles
     spacing: float = ANCHOR_SPACING
+    dilate_px: int = 1          #: seen obstacles grown by this many fine pixels before fusing
 
 
 @dataclass
@@ -85,7 +92,8 @@ def fuse(views, cfg: VisionConfig = VisionConfig()) -> Fused:
                              borderMode=cv2.BORDER_CONSTANT, borderValue=0)
         free |= (lab == FREE).astype(np.uint8)
         occ |= (lab == OCCUPIED).astype(np.uint8)
-    occ = cv2.dilate(occ, np.ones((3, 3), np.uint8))
+    if cfg.dilate_px:
+        occ = cv2.dilate(occ, np.ones((2 * cfg.dilate_px + 1,) * 2, np.uint8))
     ok = free.astype(bool) & ~occ.astype(bool)
     k = int(round(cfg.res / fine))
     m = n // k
@@ -184,6 +192,37 @@ class VisionProvider:
         return anchors
 
 
+def _frontier(space: LatticeSpace, spec: ScenarioSpec, dist: np.ndarray, fz: Fused, need: float,
+              yaw0: float, w_turn: float) -> int:
+    """The lattice state to plan to when the goal is not in the known map: among the reachable states
+    (finite cost ``dist`` from the object's pose), the one that leaves the least to go, h rounded to 0.1,
+    ties to the cheapest to reach. h is an optimistic guess: the CoM's shortest way to the goal through
+    everything not *seen* occupied (unknown space counts as free), at least ``need`` [m] from a seen
+    obstacle (:func:`grid_dijkstra` on the fused map at 0.1 m; the straight line where it finds none), plus
+    ``w_turn`` [m/rad] × the state's turn from the current heading ``yaw0`` (mod π: either end may lead).
+    So a seen wall is not "near" the goal behind it, and the formation does not turn across its way only to
+    bring its CoM nearer (a table carried broadside fits the seen space farther ahead, not the gate after)."""
+    X, Y = space.node_xy()
+    k = max(1, int(round(0.1 / fz.res)))
+    m = fz.occ.shape[0] // k
+    occ = fz.occ[: m * k, : m * k].reshape(m, k, m, k).any(axis=(1, 3))
+    res = fz.res * k
+    origin = (fz.origin[0] + (k - 1) * fz.res / 2, fz.origin[1] + (k - 1) * fz.res / 2)
+    passable = cv2.distanceTransform((~occ).astype(np.uint8), cv2.DIST_L2, 3) * res >= need
+    length = np.hypot(X - spec.goal.x, Y - spec.goal.y)
+    g = np.round([(spec.goal.x - origin[0]) / res, (spec.goal.y - origin[1]) / res]).astype(int)
+    near = _nearest_true(passable, g[1], g[0], int(round(0.5 / res))) if (0 <= g[0] < m and 0 <= g[1] < m) else None
+    if near is not None:
+        geo = grid_dijkstra(np.ones((m, m)), passable, near[0] * m + near[1])[0].reshape(m, m) * res
+        c = np.clip(np.round((X - origin[0]) / res).astype(int), 0, m - 1)
+        r = np.clip(np.round((Y - origin[1]) / res).astype(int), 0, m - 1)
+        length = np.where(np.isfinite(geo[r, c]), geo[r, c], length)
+    turn = np.abs(wrap(2 * (space.yaws - yaw0))) / 2                                     # (n_yaw,) in [0, π/2]
+    h = (length[None] + w_turn * turn[:, None, None]).ravel()
+    cand = np.flatnonzero(np.isfinite(dist))
+    return cand[np.lexsort((dist[cand], np.round(h[cand], 1)))[0]]
+
+
 def _finish(pts: np.ndarray, yaw0: float, g, spec: ScenarioSpec, spacing: float, append_goal: bool = True):
     """Poses along ``pts`` (the first = the CoM now), headings from the tangents, the goal last.
     Returns (anchors, number of anchors up to the last point of ``pts``)."""
@@ -217,3 +256,126 @@ def _nearest_true(mask: np.ndarray, r: int, c: int, radius: int):
     if d[k] > radius * radius:
         return None
     return (int(rr[k] + r0), int(cc[k] + c0))
+
+
+# --- vision-v1: the formation's footprint planned through the fused map ------------------------------------
+
+
+@dataclass
+class FootprintVisionConfig(LatticeConfig):
+    """Settings of :class:`FootprintVisionProvider`: the lattice search of :mod:`hrc_bench.cognition.lattice`
+    (its fields) over the fused maps, plus these."""
+
+    egomap: EgoMapConfig = field(default_factory=lambda: EgoMapConfig(jump_m=0.3, hit_px=0.5))  #: (egomap.py)
+    fuse_m: float = 14.0        #: side of the fused world-aligned grid [m]
+    n_yaw: int = 24             #: heading bins (15°; 48 as the oracle doubled the plan time and won no more on S21, S23)
+    clearance: float = 0.0      #: extra free space kept round the formation [m] (the map is pessimistic)
+    comfort: float = 0.20       #: shortcuts keep min(comfort, the lattice path's) clearance [m]
+    spacing: float = ANCHOR_SPACING
+
+
+_PLAN_CACHE: "collections.OrderedDict[tuple, tuple]" = collections.OrderedDict()
+_PLAN_CACHE_SIZE = 8
+
+
+class FootprintVisionProvider:
+    """``vision-v1``: the whole formation's path *and heading* planned from the two agents' fused egocentric
+    maps, with no access to the true geometry.
+
+    Per plan: the agents' maps are fused as for ``vision-v0`` (:func:`fuse`, at the maps' own 0.05 m); every
+    pixel not seen free by either agent (unknown, or a ray hit) is an obstacle — a pessimistic map, so a
+    path never enters space nobody has seen. The formation's footprint is swept over that raster per
+    heading and searched on an (x, y, yaw) lattice (:class:`~hrc_bench.cognition.lattice.LatticeSpace`, the
+    oracle's search on another raster) from the object's pose. The plan ends at the goal when the goal's
+    states are in the known free space (with the goal's heading when ``goal_yaw_tol`` is set), else at the
+    frontier (:func:`_frontier`: the reachable state that leaves the least to go), followed by the goal
+    itself: a straight continuation that the next plan, made with more seen, replaces. Where the footprint
+    does not fit the seen space at the object's own pose (it grazes a wall it is passing), that plan is
+    ``vision-v0``'s. The maps leave the wedge between two rays of very different length unknown and mark
+    a hit with a one-pixel disc (``EgoMapConfig.jump_m`` 0.3 m, ``hit_px`` 0.5): a wall's end may reach into
+    such a wedge, so the wedge is not taken as free. ``frontier_replan_s``: the cognition layer replans
+    when the object heads for the last anchor inside the known map (``last_frontier_index``), at most this
+    often, so the continuation is not followed blind.
+
+    ``last_reached_goal``, ``last_frontier_index`` as for ``vision-v0``; ``last_source``: ``"vision-v1"``, or
+    ``"vision"`` where the plan was vision-v0's (the cognition layer's ``sources``); ``last_plan_ms``: the
+    last plan's wall time (a cached plan: the one computed for the partner's identical fused map)."""
+
+    id = "vision-v1"
+    frontier_replan_s = 1.0   #: the cognition layer replans at the frontier at most this often [s]
+
+    def __init__(self, config: FootprintVisionConfig | None = None, **kwargs):
+        self.config = config or FootprintVisionConfig(**kwargs)
+        self.last_reached_goal = False
+        self.last_frontier_index = 0
+        self.last_plan_ms = 0.0
+        self.last_source = "vision-v1"
+
+    def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
+        self.last_reached_goal, self.last_frontier_index = False, 0
+
+    def propose(self, view: AgentView) -> np.ndarray:
+        t0 = time.perf_counter()
+        cfg = self.config
+        spec, o = view.scenario, view.object_pose
+        fz = fuse([view, view.partner], VisionConfig(egomap=cfg.egomap, fuse_m=cfg.fuse_m, res=cfg.egomap.res,
+                                                     dilate_px=0))
+        start = np.array([o.x, o.y, o.yaw], float)
+        key = (hashlib.sha1(np.packbits(fz.free).tobytes() + np.packbits(fz.occ).tobytes()).hexdigest(), fz.origin,
+               spec.id, spec.goal,
+               tuple(np.round(start, 9)), repr(cfg))
+        if key in _PLAN_CACHE:
+            _PLAN_CACHE.move_to_end(key)
+        else:
+            _PLAN_CACHE[key] = self._plan(fz, spec, start, view)
+            while len(_PLAN_CACHE) > _PLAN_CACHE_SIZE:
+                _PLAN_CACHE.popitem(last=False)
+        anchors, self.last_reached_goal, self.last_frontier_index, self.last_source = _PLAN_CACHE[key]
+        self.last_plan_ms = (time.perf_counter() - t0) * 1e3
+        return anchors.copy()
+
+    def _plan(self, fz: Fused, spec: ScenarioSpec, start: np.ndarray, view: AgentView):
+        cfg = self.config
+        form = Formation.from_scenario(spec)
+        step = lattice_step(cfg)
+        rows, cols = np.nonzero(fz.free)
+        if not len(rows):   # nothing seen free: head for the goal
+            return _finish(start[None, :2], start[2], spec.goal, spec, cfg.spacing)[0], False, 0, "vision-v1"
+        # crop to the seen space, padded by the formation's reach, on the lattice's pixel grid
+        pad = int(math.ceil((form.radius + 0.3) / cfg.raster_res / step)) * step
+        r0, c0 = (rows.min() - pad) // step * step, (cols.min() - pad) // step * step
+        r1, c1 = rows.max() + pad + 1, cols.max() + pad + 1
+        H, W = fz.free.shape
+        win = np.zeros((r1 - r0, c1 - c0), bool)
+        rs, cs = slice(max(r0, 0), min(r1, H)), slice(max(c0, 0), min(c1, W))
+        win[rs.start - r0:rs.stop - r0, cs.start - c0:cs.stop - c0] = fz.free[rs, cs]
+        origin = (fz.origin[0] + c0 * fz.res, fz.origin[1] + r0 * fz.res)
+        space = LatticeSpace((~win).astype(np.uint8), origin, form, cfg)
+        s = space.nearest(start, space.lat_free.ravel(), radii=(1, 2))
+        if s is None:   # the formation's footprint does not fit the seen space where it stands (it grazes a
+            v0 = VisionProvider()   # wall it is passing): vision-v0's path for its lateral centre, this once
+            anchors = v0.propose(view)
+            return anchors, v0.last_reached_goal, v0.last_frontier_index, "vision"
+        dist, pred = space.search([s])
+        reach = np.isfinite(dist)
+        goals = goal_nodes(space, spec, required=False)
+        goals = goals[reach[goals]]
+        if len(goals):
+            target, reached = int(goals[np.argmin(dist[goals])]), True
+        else:   # the frontier: the reachable state that leaves the least to go, the cheapest of those
+            target, reached = int(_frontier(space, spec, dist, fz, form.box[1] / 2 + 0.05, start[2], cfg.w_turn)), False
+        nodes = space.walk(pred, target)[::-1]
+        path = np.array([start] + [space.node_pose(n) for n in nodes])
+        if len(path) > 2 and np.hypot(*(path[1, :2] - start[:2])) < 1e-9 and abs(wrap(path[1, 2] - start[2])) < 1e-9:
+            path = np.delete(path, 1, axis=0)
+        if reached:
+            g = spec.goal
+            path = np.vstack([path, [g.x, g.y, g.yaw if spec.goal_yaw_tol is not None else path[-1, 2]]])
+        path = space.shortcut(path, cfg.comfort)
+        known = densify(path, cfg.spacing, YAW_WEIGHT)
+        if reached:
+            return known, True, len(known), "vision-v1"
+        g = spec.goal
+        rest = densify(np.array([path[-1], [g.x, g.y, g.yaw if spec.goal_yaw_tol is not None else path[-1, 2]]]),
+                       cfg.spacing, YAW_WEIGHT)
+        return np.vstack([known, rest]), False, len(known), "vision-v1"

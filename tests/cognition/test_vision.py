@@ -48,3 +48,55 @@ def test_vision_does_not_read_the_walls():
     v = views["g1"]
     v2 = dataclasses.replace(v, scenario=blind, partner=dataclasses.replace(v.partner, scenario=blind))
     np.testing.assert_array_equal(VisionProvider().propose(v), VisionProvider().propose(v2))
+
+
+# --- vision-v1: the formation's footprint through the fused map -------------------------------------------
+
+from hrc_bench.cognition.footprint import Formation, FormationChecker  # noqa: E402
+from hrc_bench.cognition.vision import FootprintVisionProvider  # noqa: E402
+
+
+@pytest.mark.parametrize("sid", SCENARIOS)
+def test_v1_known_anchors_clear_the_true_walls(sid):
+    """What vision-v1 plans inside the map the agents have seen is collision-free for the whole formation
+    against the scenario's true walls, which it never reads (the check here does)."""
+    spec = spec_of(sid)
+    views = make_views(spec)
+    chk = FormationChecker(spec.walls, Formation.from_scenario(spec), arena=spec.arena)
+    start = np.array([spec.start.x, spec.start.y, spec.start.yaw])
+    plans = {}
+    for agent in ("g1", "human"):
+        v = FootprintVisionProvider()
+        a = v.propose(views[agent])
+        assert np.hypot(a[-1, 0] - spec.goal.x, a[-1, 1] - spec.goal.y) < 1e-9   # ends at the goal
+        if spec.goal_yaw_tol is not None:
+            assert abs(np.remainder(a[-1, 2] - spec.goal.yaw + np.pi, 2 * np.pi) - np.pi) < 1e-9
+        assert 0 <= v.last_frontier_index <= len(a) and (v.last_frontier_index == len(a)) == v.last_reached_goal
+        assert chk.path_free(np.vstack([start, a[:v.last_frontier_index]])), agent
+        plans[agent] = a
+    np.testing.assert_array_equal(plans["g1"], plans["human"])    # one fused map, one plan
+
+
+def test_v1_does_not_read_the_walls():
+    spec = spec_of("HRC-S21-v0")
+    views = make_views(spec)
+    blind = dataclasses.replace(spec, walls=(), arena=(-50.0, 50.0, -50.0, 50.0))
+    v = views["g1"]
+    v2 = dataclasses.replace(v, scenario=blind, partner=dataclasses.replace(v.partner, scenario=blind))
+    np.testing.assert_array_equal(FootprintVisionProvider().propose(v), FootprintVisionProvider().propose(v2))
+
+
+def test_v1_plans_heading_through_the_gate_where_v0_does_not_look():
+    """S21 seen from just before the gate: the table goes through end-on, and v1's path there is free."""
+    spec = spec_of("HRC-S21-v0")
+    pose = (1.6, 0.6, 0.0)
+    views = make_views(spec, pose)
+    v = FootprintVisionProvider()
+    a = v.propose(views["g1"])
+    chk = FormationChecker(spec.walls, Formation.from_scenario(spec), arena=spec.arena)
+    known = np.vstack([pose, a[:v.last_frontier_index]])
+    assert chk.path_free(known)
+    beyond = known[known[:, 0] > 2.6]
+    assert len(beyond), "the plan reaches through the gate"
+    at_gate = known[np.argmin(np.abs(known[:, 0] - 2.5))]
+    assert abs(np.remainder(at_gate[2] + np.pi / 2, np.pi) - np.pi / 2) <= np.radians(16)
