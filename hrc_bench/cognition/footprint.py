@@ -192,6 +192,22 @@ class FormationChecker:
                 return False
         return True
 
+    def clearance(self, pose) -> float:
+        """The smallest distance [m] between the formation at ``pose`` and a wall (or the arena's edge), 0.0
+        where they touch or overlap; inf without walls."""
+        if self._empty:
+            return math.inf
+        if self.collides(pose):                      # places the shapes at ``pose``
+            return 0.0
+        data = fcl.DistanceData()
+        self._walls.distance(self._point, data, fcl.defaultDistanceCallback)
+        return max(0.0, float(data.result.min_distance))
+
+    def segment_clearance(self, a, b) -> float:
+        """The smallest :meth:`clearance` [m] over the motion from pose ``a`` to pose ``b``, sampled as
+        :meth:`segment_free` samples it (0.0: it touches a wall)."""
+        return min(self.clearance(p) for p in interpolate(a, b, self.sweep_step, self.sweep_yaw))
+
     def path_free(self, poses) -> bool:
         """True when every consecutive pair of ``poses`` (n, 3) is :meth:`segment_free`."""
         poses = np.asarray(poses, float)

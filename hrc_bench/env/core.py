@@ -73,6 +73,7 @@ class HRCCore:
         snap = self._snap = self.sensing.read(spec, obj)
         self.cognition.reset(spec, np.random.default_rng(self.rng.integers(2 ** 63)), snap.views)
         self.task.reset(spec, self.cognition.path, obj)
+        self.task.follow_anchors(self.cognition)
         self._obs = self._observe(snap)
         self.life.start()
         return self._obs, self.task.info(self.cognition, obj, snap.states["g1"])
@@ -117,6 +118,7 @@ class HRCCore:
             replanned = self.cognition.update(task.t, snap.views, obj.pose2d)
         if replanned:
             task.replanned(self.cognition.path, obj.pos[:2])
+        task.follow_anchors(self.cognition)
         with timed(self.timers, "sensing"):
             self._obs = self._observe(snap)
         return self._obs, rew, terminated, truncated, task.info(self.cognition, obj, snap.states["g1"],

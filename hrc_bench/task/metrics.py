@@ -47,11 +47,12 @@ class EpisodeMetrics:
 
 def episode_metric_names() -> tuple[str, ...]:
     """Every key of ``info["episode"]``: :class:`EpisodeMetrics`' fields, then the team metrics
-    (task/team.py). The one list evaluation, records and the schema test read."""
+    (task/team.py), then the anchor metrics (task/anchors.py). The one list evaluation, records and the schema test read."""
     from dataclasses import fields
 
+    from hrc_bench.task.anchors import AnchorAudit
     from hrc_bench.task.team import TeamMetrics
-    return tuple(f.name for f in fields(EpisodeMetrics)) + TeamMetrics.KEYS
+    return tuple(f.name for f in fields(EpisodeMetrics)) + TeamMetrics.KEYS + AnchorAudit.KEYS
 
 
 class MetricTracker:

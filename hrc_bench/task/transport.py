@@ -37,6 +37,7 @@ import math
 import numpy as np
 
 from hrc_bench.geometry import closest_on_path, wrap
+from hrc_bench.task.anchors import AnchorAudit
 from hrc_bench.task.metrics import MetricTracker
 from hrc_bench.task.team import TeamMetrics
 from hrc_bench.task.reward import RewardTracker
@@ -53,6 +54,7 @@ class TransportTask:
 
     def __init__(self, cfg):
         self.cfg, self.spec, self.t, self.steps, self.released_s = cfg, None, 0.0, 0, 0.0
+        self.anchor_audit = AnchorAudit()      # judged against the true walls (task/anchors.py)
         self.done, self.success, self.failure, self.dropped = False, False, None, False
 
     def reset(self, spec, path: np.ndarray, obj) -> None:
@@ -63,6 +65,7 @@ class TransportTask:
         self.reward.reset(path, obj.pos[:2], yaw=obj.yaw)
         self.tracker = MetricTracker(spec.object.carried, cfg.tilt_sample_hz)
         self.team = TeamMetrics(1.0 / cfg.policy_hz)
+        self.anchor_audit.reset(spec, (obj.pos[0], obj.pos[1], obj.yaw))
         self.t, self.steps, self.released_s = 0.0, 0, 0.0
         self.done, self.success, self.failure, self.dropped = False, False, None, False
 
@@ -118,6 +121,11 @@ class TransportTask:
             rew += sum(outcome.values())
         return rew, terms, terminated, truncated
 
+    def follow_anchors(self, cognition) -> None:
+        """The cognition layer after its reset or a policy step's update: the anchor segment the object now
+        heads along is judged against the true walls (task/anchors.py)."""
+        self.anchor_audit.follow(cognition)
+
     def replanned(self, path: np.ndarray, obj_xy: np.ndarray) -> None:
         """The cognition layer replanned: progress is measured along the new path (N, 2) from ``obj_xy`` (2,)."""
         self.reward.reset(path, obj_xy)
@@ -144,6 +152,7 @@ class TransportTask:
                                            drop=self.dropped, pos_error_m=pos_err, yaw_error_rad=yaw_err,
                                            steps=self.steps).to_dict()
             episode.update(self.team.result())     # fluency and human safety, sampled at the policy rate
+            episode.update(self.anchor_audit.result(self.success, self.failure))   # the plan, against the walls
         return {"t": self.t, "success": self.success, "failure": self.failure, "anchors": cognition.anchors.tolist(),
                 "anchor_provider": cognition.provider_ids, "cognition": cognition.info(), "replanned": replanned,
                 "hand_force": (np.zeros((2, 3)) if hand_force is None else hand_force).tolist(),

@@ -1,0 +1,86 @@
+"""Anchor metrics: how good the cognition layer's plan was, judged by the engine against the true walls.
+
+The providers never see what is computed here (the non-privileged ones plan from the agents' maps); the
+task does, with the scenario's geometry, so a planning failure can be told from a control failure.
+
+| key                    | what                                                                                     |
+|------------------------|------------------------------------------------------------------------------------------|
+| anchor_clearance_m     | the smallest clearance [m] of the whole formation (object + both agents' discs) from the true walls, swept along every anchor segment the object was sent along (from the anchor before the one it heads for, or the pose it was planned from, to that anchor); 0.0: a segment touches or crosses a wall |
+| anchor_crossed_wall    | ``anchor_clearance_m`` is 0.0: the object was sent along a segment through a wall          |
+| planning_failure       | the episode failed and ``anchor_crossed_wall``: a planning failure, not (only) a control one |
+| anchor_length_ratio    | the length of the anchor segments the object completed (on success, the rest of the last plan too) ÷ the length of the oracle's path from the episode's start [m/m]; None where the oracle finds none |
+| anchor_disagreement_m  | the largest disagreement of the two agents' proposals before consensus over the episode's plans [m] (cognition/replan.py ``disagreement``) |
+| replans                | plans made after the reset's                                                             |
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hrc_bench.cognition.footprint import Formation, FormationChecker
+
+
+class AnchorAudit:
+    """Per episode: :meth:`reset` with the scenario, :meth:`follow` the cognition layer after its reset and
+    after every policy step's update, :meth:`result` at the end."""
+
+    KEYS = ("anchor_clearance_m", "anchor_crossed_wall", "planning_failure", "anchor_length_ratio",
+            "anchor_disagreement_m", "replans")
+
+    def __init__(self):
+        self._checkers: dict = {}
+        self._oracle = None
+
+    def reset(self, spec, start) -> None:
+        """A new episode of ``spec`` from the object's planar ``start`` pose (3,)."""
+        key = (spec.id, spec.walls, spec.arena)
+        if key not in self._checkers:
+            self._checkers[key] = FormationChecker(spec.walls, Formation.from_scenario(spec), arena=spec.arena)
+        self.spec, self.chk = spec, self._checkers[key]
+        self.start = np.asarray(start, float)
+        self.seen: set = set()
+        self.current: tuple | None = None   # (plan, segment index) the object heads along
+        self._seg = np.zeros(0)             # the current plan's segment lengths [m]
+        self.clearance, self.done_m, self.disagreement, self.replans = math.inf, 0.0, 0.0, 0
+        self._oracle_m: float | None | bool = False   # False: not computed yet
+
+    def follow(self, layer) -> None:
+        """The layer's state now: the segment the object heads along is checked once per plan and index."""
+        key = (layer.n_replans, layer.index)
+        if key in self.seen:
+            return
+        self.seen.add(key)
+        poses = np.column_stack([layer.path, layer.path_yaw])
+        i = min(layer.index, len(poses) - 2)
+        if self.current is not None and self.current[0] == key[0] and i > self.current[1]:
+            self.done_m += float(self._seg[self.current[1]:i].sum())   # segments of this plan completed
+        self._seg = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+        self.replans = max(self.replans, layer.n_replans - 1)
+        self.disagreement = max(self.disagreement, float(getattr(layer, "last_disagreement_m", 0.0)))
+        self.clearance = min(self.clearance, self.chk.segment_clearance(poses[i], poses[i + 1]))
+        self.current = (key[0], i)
+
+    def _oracle_length(self) -> float | None:
+        if self._oracle_m is False:
+            from hrc_bench.cognition.oracle import NoPathFound, OracleProvider
+            from hrc_bench.cognition.paths import arc_length
+            if self._oracle is None:
+                self._oracle = OracleProvider()
+            try:
+                path = self._oracle.plan(self.spec, self.start)
+                self._oracle_m = arc_length(np.vstack([self.start, path]))
+            except NoPathFound:
+                self._oracle_m = None
+        return self._oracle_m
+
+    def result(self, success: bool, failure: str | None) -> dict:
+        """The episode's anchor metrics (module docstring); ``success`` adds the last segment reached."""
+        done = self.done_m + (float(self._seg[self.current[1]:].sum()) if success and self.current else 0.0)
+        oracle = self._oracle_length()
+        clear = None if math.isinf(self.clearance) else round(float(self.clearance), 4)
+        crossed = clear is not None and clear <= 0.0
+        return {"anchor_clearance_m": clear, "anchor_crossed_wall": crossed,
+                "planning_failure": bool(failure is not None and crossed),
+                "anchor_length_ratio": round(done / oracle, 4) if oracle else None,
+                "anchor_disagreement_m": round(self.disagreement, 4), "replans": int(self.replans)}

@@ -1,0 +1,63 @@
+import numpy as np
+
+from hrc_bench import plugins
+from hrc_bench.cognition.footprint import Formation, FormationChecker
+from hrc_bench.cognition.oracle import OracleProvider
+from hrc_bench.cognition.replan import disagreement
+from hrc_bench.task.anchors import AnchorAudit
+
+S21 = plugins.load("scenarios", "HRC-S21-v0")   # a wall across x = 2.5 m with a 1 m gate at y = 0.6 m
+
+
+class _Layer:
+    """The cognition layer as the audit reads it: its plan count, anchor index, path and headings."""
+
+    def __init__(self, origin, anchors):
+        self.n_replans, self.index, self.last_disagreement_m = 1, 0, 0.0
+        self.set(origin, anchors)
+
+    def set(self, origin, anchors):
+        self.path = np.vstack([np.asarray(origin, float)[None, :2], np.asarray(anchors, float)[:, :2]])
+        self.path_yaw = np.r_[origin[2], np.asarray(anchors, float)[:, 2]]
+
+
+def test_clearance_is_the_formations_distance_from_the_walls():
+    chk = FormationChecker(S21.walls, Formation.from_scenario(S21), arena=S21.arena)
+    assert abs(chk.clearance((0.0, 0.0, 0.0)) - 0.87) < 1e-6     # the G1's disc to the arena's edge at x = -2
+    assert chk.clearance((2.0, 0.0, 0.0)) == 0.0                  # across the wall below the gate
+    assert chk.segment_clearance((0.0, 0.0, 0.0), (2.0, 0.0, 0.0)) == 0.0
+    assert 0.0 < chk.segment_clearance((1.6, 0.6, 0.0), (3.4, 0.6, 0.0)) < 0.3   # through the gate, end-on
+
+
+def test_a_plan_through_the_wall_is_a_planning_failure_and_the_oracles_is_not():
+    start = (0.0, 0.0, 0.0)
+    audit = AnchorAudit()
+    audit.reset(S21, start)
+    straight = [(x, 0.0, 0.0) for x in (1.25, 2.5, 3.75, 5.0)]
+    layer = _Layer(start, straight)
+    for i in range(3):                 # the object heads for anchors 0, 1, 2 of the straight line
+        layer.index = i
+        audit.follow(layer)
+    r = audit.result(success=False, failure="collision")
+    assert r["anchor_crossed_wall"] and r["planning_failure"] and r["anchor_clearance_m"] == 0.0
+    assert r["replans"] == 0 and abs(r["anchor_length_ratio"] * audit._oracle_length() - 2.5) < 1e-3  # 2 segments done
+
+    audit.reset(S21, start)
+    plan = OracleProvider().plan(S21, start)
+    layer = _Layer(start, plan)
+    for i in range(len(plan)):
+        layer.index = i
+        audit.follow(layer)
+    r = audit.result(success=True, failure=None)
+    assert not r["anchor_crossed_wall"] and not r["planning_failure"] and r["anchor_clearance_m"] > 0.05
+    assert abs(r["anchor_length_ratio"] - 1.0) < 1e-3            # it followed the oracle's own path to its end
+    assert audit.result(success=False, failure="collision")["planning_failure"] is False  # a control failure
+
+
+def test_disagreement_of_two_proposals():
+    start = np.zeros(3)
+    a = np.array([[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    assert disagreement([a, a.copy()], start) == 0.0
+    b = a + [0.0, 0.3, 0.0]
+    assert abs(disagreement([a, b], start) - 0.3) < 0.01      # resampled by arc length from the start
+    assert disagreement([a, b], start) == disagreement([b, a], start)
