@@ -30,7 +30,7 @@ import numpy as np
 
 from hrc_bench.cognition.base import AgentView
 from hrc_bench.cognition.footprint import Formation, FormationChecker, wrap
-from hrc_bench.cognition.lattice import LatticeSpace, lattice_step
+from hrc_bench.cognition.lattice import LatticeConfig, LatticeSpace, lattice_step
 from hrc_bench.cognition.paths import ANCHOR_SPACING, YAW_WEIGHT, densify
 from hrc_bench.errors import HRCError
 from hrc_bench.scenario import ScenarioSpec
@@ -41,17 +41,10 @@ class NoPathFound(HRCError, RuntimeError):
 
 
 @dataclass
-class OracleConfig:
-    """Settings of :class:`OracleProvider`; the defaults are the benchmark's."""
+class OracleConfig(LatticeConfig):
+    """Settings of :class:`OracleProvider`: the lattice search's (:class:`LatticeConfig`, whose defaults are
+    the oracle's) and these; the defaults are the benchmark's."""
 
-    lattice_res: float = 0.10          #: lattice spacing in x and y [m]
-    n_yaw: int = 48                    #: heading bins (7.5°)
-    raster_res: float = 0.05           #: C-space raster resolution [m]; lattice_res = an even multiple
-    clearance: float = 0.03            #: extra free space kept round the formation [m]
-    w_lateral: float = 1.0             #: extra cost factor for moving across the object's axis
-    w_turn: float = 0.6                #: cost of turning [m/rad]
-    w_clear: float = 1.0               #: clearance penalty weight
-    clear_d0: float = 0.30             #: penalty fades out this far from C-obstacles [m]
     comfort: float = 0.25              #: shortcuts keep min(comfort, the lattice path's) clearance [m]
     spacing: float = ANCHOR_SPACING    #: anchor spacing [m]
 

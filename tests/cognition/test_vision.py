@@ -3,8 +3,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from hrc_bench.cognition.footprint import Formation, FormationChecker
 from hrc_bench.cognition.raycast2d import make_views
-from hrc_bench.cognition.vision import VisionProvider
+from hrc_bench.cognition.vision import FootprintVisionProvider, VisionProvider
 
 from hrc_bench import plugins
 
@@ -41,19 +42,8 @@ def test_vision_near_oracle(oracle, sid):
             assert d.max() <= MAX_DEV_M and d.mean() <= MEAN_DEV_M, (agent, d.round(2))
 
 
-def test_vision_does_not_read_the_walls():
-    spec = spec_of("HRC-S22-v0")
-    views = make_views(spec)
-    blind = dataclasses.replace(spec, walls=(), arena=(-50.0, 50.0, -50.0, 50.0))
-    v = views["g1"]
-    v2 = dataclasses.replace(v, scenario=blind, partner=dataclasses.replace(v.partner, scenario=blind))
-    np.testing.assert_array_equal(VisionProvider().propose(v), VisionProvider().propose(v2))
-
-
 # --- vision-v1: the formation's footprint through the fused map -------------------------------------------
 
-from hrc_bench.cognition.footprint import Formation, FormationChecker  # noqa: E402
-from hrc_bench.cognition.vision import FootprintVisionProvider  # noqa: E402
 
 
 @pytest.mark.parametrize("sid", SCENARIOS)
@@ -77,13 +67,14 @@ def test_v1_known_anchors_clear_the_true_walls(sid):
     np.testing.assert_array_equal(plans["g1"], plans["human"])    # one fused map, one plan
 
 
-def test_v1_does_not_read_the_walls():
-    spec = spec_of("HRC-S21-v0")
+@pytest.mark.parametrize("provider,sid", [(VisionProvider, "HRC-S22-v0"), (FootprintVisionProvider, "HRC-S21-v0")])
+def test_vision_does_not_read_the_walls(provider, sid):
+    spec = spec_of(sid)
     views = make_views(spec)
     blind = dataclasses.replace(spec, walls=(), arena=(-50.0, 50.0, -50.0, 50.0))
     v = views["g1"]
     v2 = dataclasses.replace(v, scenario=blind, partner=dataclasses.replace(v.partner, scenario=blind))
-    np.testing.assert_array_equal(FootprintVisionProvider().propose(v), FootprintVisionProvider().propose(v2))
+    np.testing.assert_array_equal(provider().propose(v), provider().propose(v2))
 
 
 def test_v1_plans_heading_through_the_gate_where_v0_does_not_look():
