@@ -35,8 +35,8 @@ class ReplanRule:
     is reached (``on_anchor_reached``; reached = within ``reach_m`` [m], or closer to the next anchor than the
     reached one is). Besides the rule, providers that plan only inside the map the agents have seen (both
     declare ``frontier_replan_s`` [s] and report ``last_frontier_index``, e.g. ``vision-v1``) are asked again
-    when the object heads for the last anchor inside that map, at most every ``frontier_replan_s``: the
-    anchors beyond it are a straight guess at the goal ("frontier")."""
+    when the object heads for the last anchor inside that map, at most every ``frontier_replan_s``, and at
+    once when it heads past it: the anchors beyond it are a straight guess at the goal ("frontier")."""
 
     period_s: float | None = 4.0
     stray_m: float | None = None
@@ -150,8 +150,9 @@ class CognitionLayer:
             reason = "stray"
         elif r.on_anchor_reached and reached:
             reason = "anchor reached"
-        elif (self._known is not None and self._known < len(self.anchors) and self.index >= self._known - 1
-              and t - self.last_plan_t >= self._frontier_s() - 1e-9):
+        elif (self._known is not None and self._known < len(self.anchors)
+              and (self.index >= self._known        # heading past the seen map: now
+                   or (self.index >= self._known - 1 and t - self.last_plan_t >= self._frontier_s() - 1e-9))):
             reason = "frontier"
         if reason is None:
             return False

@@ -92,6 +92,8 @@ def test_frontier_providers_are_asked_again_at_the_edge_of_the_seen_map():
     assert not layer.update(0.5, views, (0.5, 0.0, 0.0))     # heading for anchor 0 of 2 known: no
     assert not layer.update(0.9, views, (0.9, 0.0, 0.0))     # past anchor 0, but under a second since the plan
     assert layer.update(1.0, views, (0.9, 0.0, 0.0)) and layer.last_reason == "frontier"
+    layer.reset(spec, np.random.default_rng(0), views)
+    assert layer.update(0.3, views, (1.7, 0.0, 0.0)) and layer.last_reason == "frontier"   # past it: at once
     # a provider that does not declare frontier_replan_s is never asked for this reason
     layer = CognitionLayer({"g1": _FrontierStub(), "human": StraightProvider()}, ReplanRule(period_s=None))
     layer.reset(spec, np.random.default_rng(0), views)
