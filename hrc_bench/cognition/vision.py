@@ -266,7 +266,7 @@ class FootprintVisionConfig(LatticeConfig):
     """Settings of :class:`FootprintVisionProvider`: the lattice search of :mod:`hrc_bench.cognition.lattice`
     (its fields) over the fused maps, plus these."""
 
-    egomap: EgoMapConfig = field(default_factory=lambda: EgoMapConfig(jump_m=0.3, hit_px=0.5))  #: (egomap.py)
+    egomap: EgoMapConfig = field(default_factory=lambda: EgoMapConfig(jump_m=0.3, hit_px=0.5, self_free_m=0.15))  #: (egomap.py)
     fuse_m: float = 14.0        #: side of the fused world-aligned grid [m]
     n_yaw: int = 24             #: heading bins (15°; 48 as the oracle doubled the plan time and won no more on S21, S23)
     clearance: float = 0.0      #: extra free space kept round the formation [m] (the map is pessimistic)
@@ -291,9 +291,10 @@ class FootprintVisionProvider:
     frontier (:func:`_frontier`: the reachable state that leaves the least to go), followed by the goal
     itself: a straight continuation that the next plan, made with more seen, replaces. Where the footprint
     does not fit the seen space at the object's own pose (it grazes a wall it is passing), that plan is
-    ``vision-v0``'s. The maps leave the wedge between two rays of very different length unknown and mark
-    a hit with a one-pixel disc (``EgoMapConfig.jump_m`` 0.3 m, ``hit_px`` 0.5): a wall's end may reach into
-    such a wedge, so the wedge is not taken as free. ``frontier_replan_s``: the cognition layer replans
+    ``vision-v0``'s. The maps leave the wedge between two rays of very different length unknown, mark a
+    hit with a one-pixel disc and take only 0.15 m round the formation as free without a ray seeing it
+    (``EgoMapConfig.jump_m`` 0.3 m, ``hit_px`` 0.5, ``self_free_m`` 0.15; vision-v0: 0.3): a wall's end may
+    reach into such a wedge or band, so neither is taken as free. ``frontier_replan_s``: the cognition layer replans
     when the object heads for the last anchor inside the known map (``last_frontier_index``), at most this
     often, so the continuation is not followed blind.
 
