@@ -29,6 +29,28 @@ def _key(p: np.ndarray) -> tuple:
     return (len(p),) + tuple(np.round(np.asarray(p, float), 3).ravel().tolist())
 
 
+def _resampled(full, step: float) -> np.ndarray:
+    """(m, n, 3): each path resampled by planar arc length to one point per ``step`` of the longest."""
+    n = max(2, int(np.ceil(max(arc_length(f) for f in full) / step)) + 1)
+    return np.stack([resample(f, n) for f in full])
+
+
+def _gap(rs: np.ndarray) -> float:
+    """The largest planar distance between corresponding points of any two resampled paths [m]."""
+    return max(np.linalg.norm(rs[i, :, :2] - rs[j, :, :2], axis=1).max()
+               for i in range(len(rs)) for j in range(i + 1, len(rs)))
+
+
+def disagreement(proposals, start, step: float = 0.25) -> float:
+    """How far apart the (K_i, 3) proposals are before consensus [m]: the gap :func:`reconcile` compares
+    with ``agree_m``, each path taken from ``start`` (3,); 0.0 when they are the same."""
+    props = [np.asarray(p, float).reshape(-1, 3) for p in proposals]
+    if all(p.shape == props[0].shape and np.allclose(p, props[0], atol=1e-9, rtol=0) for p in props[1:]):
+        return 0.0
+    s = np.asarray(start, float).reshape(1, 3)
+    return float(_gap(_resampled([np.vstack([s, p]) for p in props], step)))
+
+
 def reconcile(proposals, start=None, checker=None, agree_m: float = AGREE_M, step: float = 0.25,
               spacing: float = ANCHOR_SPACING) -> np.ndarray:
     """Merge (K_i, 3) proposals into one (K, 3) anchor sequence (see the module docstring).
@@ -44,10 +66,8 @@ def reconcile(proposals, start=None, checker=None, agree_m: float = AGREE_M, ste
         return props[0].copy()
     s = None if start is None else np.asarray(start, float).reshape(1, 3)
     full = [p if s is None else np.vstack([s, p]) for p in props]
-    n = max(2, int(np.ceil(max(arc_length(f) for f in full) / step)) + 1)
-    rs = np.stack([resample(f, n) for f in full])                      # (m, n, 3)
-    gap = max(np.linalg.norm(rs[i, :, :2] - rs[j, :, :2], axis=1).max()
-              for i in range(len(rs)) for j in range(i + 1, len(rs)))
+    rs = _resampled(full, step)                                        # (m, n, 3)
+    gap = _gap(rs)
     if gap <= agree_m:
         xy = rs[:, :, :2].mean(axis=0)
         yaw = np.arctan2(np.sin(rs[:, :, 2]).mean(axis=0), np.cos(rs[:, :, 2]).mean(axis=0))

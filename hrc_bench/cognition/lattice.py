@@ -101,10 +101,8 @@ class LatticeSpace:
         self.step = lattice_step(cfg)
         res = cfg.raster_res
         self.ox, self.oy, self.res = float(origin[0]), float(origin[1]), res
-        n_sl = 2 * cfg.n_yaw
-        dsl = 2 * math.pi / n_sl
+        dsl = math.pi / cfg.n_yaw
         self.yaws = np.arange(cfg.n_yaw) * (2 * dsl)
-        self.slice_yaws = np.arange(n_sl) * dsl
         self.free, self.clear = [], []
         obst_f = obst.astype(np.float32)
         kr, kernels = footprint_kernels(form, cfg)

@@ -78,11 +78,8 @@ class _Map:
             lx, ly = dx * c + dy * s_, -dx * s_ + dy * c
             obst[(np.abs(lx) <= w.size[0] / 2 + half_px) & (np.abs(ly) <= w.size[1] / 2 + half_px)] = 1
         self.space = LatticeSpace(obst, (ox, oy), form, cfg)
-        self.goal_nodes = self._goal_nodes(spec)
+        self.goal_nodes = goal_nodes(self.space, spec)
         self.dist, self.pred = self.space.search(self.goal_nodes)
-
-    def _goal_nodes(self, spec: ScenarioSpec) -> np.ndarray:
-        return goal_nodes(self.space, spec)
 
     def nearest_reachable(self, pose) -> int | None:
         return self.space.nearest(pose, np.isfinite(self.dist))

@@ -18,10 +18,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from hrc_bench import plugins
-from hrc_bench.cognition.consensus import reconcile
+from hrc_bench.cognition.consensus import disagreement, reconcile
 from hrc_bench.cognition.egomap import formation_of, perceived_walls
 from hrc_bench.cognition.footprint import FormationChecker
-from hrc_bench.cognition.paths import arc_length, resample
 from hrc_bench.geometry import closest_on_path
 from hrc_bench.scenario import ScenarioSpec
 
@@ -42,20 +41,6 @@ class ReplanRule:
     stray_m: float | None = None
     on_anchor_reached: bool = False
     reach_m: float = 0.35
-
-
-def disagreement(proposals, start, step: float = 0.25) -> float:
-    """How far apart the agents' anchor proposals (K_i, 3) are before consensus [m]: the largest planar
-    distance between corresponding points when each path from ``start`` (3,) is resampled by arc length
-    to the same number of points (``step`` [m] apart along the longest); 0.0 when they are the same."""
-    props = [np.asarray(p, float).reshape(-1, 3) for p in proposals]
-    if all(p.shape == props[0].shape and np.allclose(p, props[0], atol=1e-9, rtol=0) for p in props[1:]):
-        return 0.0
-    full = [np.vstack([np.asarray(start, float).reshape(1, 3), p]) for p in props]
-    n = max(2, int(np.ceil(max(arc_length(f) for f in full) / step)) + 1)
-    rs = np.stack([resample(f, n) for f in full])
-    return float(max(np.linalg.norm(rs[i, :, :2] - rs[j, :, :2], axis=1).max()
-                     for i in range(len(rs)) for j in range(i + 1, len(rs))))
 
 
 def _pose3(p) -> np.ndarray:
@@ -85,7 +70,7 @@ class CognitionLayer:
         self.scenario: ScenarioSpec | None = None
         self._origin = np.zeros(3)
         self._known: int | None = None   # anchors[:_known] lie in the map the agents have seen (frontier providers)
-        self.last_disagreement_m = 0.0   #: how far apart the two agents' last proposals were [m] (disagreement)
+        self.last_disagreement_m = 0.0   #: how far apart the two agents' last proposals were [m] (consensus.disagreement)
 
     @classmethod
     def make(cls, spec="oracle", rule: ReplanRule | None = None, **provider_kwargs) -> "CognitionLayer":

@@ -9,7 +9,7 @@ task does, with the scenario's geometry, so a planning failure can be told from 
 | anchor_crossed_wall    | ``anchor_clearance_m`` is 0.0: the object was sent along a segment through a wall          |
 | planning_failure       | the episode failed and ``anchor_crossed_wall``: a planning failure, not (only) a control one |
 | anchor_length_ratio    | the length of the anchor segments the object completed (on success, the rest of the last plan too) ÷ the length of the oracle's path from the episode's start [m/m]; None where the oracle finds none |
-| anchor_disagreement_m  | the largest disagreement of the two agents' proposals before consensus over the episode's plans [m] (cognition/replan.py ``disagreement``) |
+| anchor_disagreement_m  | the largest disagreement of the two agents' proposals before consensus over the episode's plans [m] (cognition/consensus.py ``disagreement``) |
 | replans                | plans made after the reset's                                                             |
 """
 from __future__ import annotations

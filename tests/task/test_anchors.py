@@ -3,7 +3,7 @@ import numpy as np
 from hrc_bench import plugins
 from hrc_bench.cognition.footprint import Formation, FormationChecker
 from hrc_bench.cognition.oracle import OracleProvider
-from hrc_bench.cognition.replan import disagreement
+from hrc_bench.cognition.consensus import disagreement
 from hrc_bench.task.anchors import AnchorAudit
 
 S21 = plugins.load("scenarios", "HRC-S21-v0")   # a wall across x = 2.5 m with a 1 m gate at y = 0.6 m
