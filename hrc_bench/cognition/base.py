@@ -26,6 +26,9 @@ class AgentView:
     read the task (goal, tolerances, object size, placements), never ``walls`` or ``arena``.
     partner: the partner agent's view as exchanged between the agents (added for the cognition layer's
     multi-view fusion; ``None`` when nothing was exchanged). A partner's own ``partner`` is ``None``.
+    ray_own: (36,) bool, the ray's hit is on the agent's own formation (its partner's body, or the object),
+    which the agent tells from a wall because it knows where its partner is and what it holds; ``None``
+    where that is not given (the maps then take every hit near the formation as its own).
     """
 
     agent: str
@@ -37,6 +40,7 @@ class AgentView:
     goal: Pose2D
     scenario: ScenarioSpec
     partner: "AgentView | None" = None
+    ray_own: np.ndarray | None = None
 
     def with_partner(self, other: "AgentView | None") -> "AgentView":
         """This view with ``other`` (stripped of its own partner) attached as ``partner``."""

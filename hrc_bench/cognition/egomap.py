@@ -45,6 +45,10 @@ class EgoMapConfig:
     self_free_m: float = 0.30  #: the own formation grown by this much is assumed free (the agents stand
                                #: there and feel no contact); a ray hit inside it still marks an obstacle
     hit_px: float = 1.5        #: radius of the obstacle disc drawn at a ray hit [pixels]
+    own_hits: str = "formation"  #: which hits are the formation's own: "formation" (any hit within
+                               #: ``self_margin`` of the object or the agents; vision-v0) or "sensed" (those
+                               #: the view marks, ``AgentView.ray_own``: a wall beside the formation stays a
+                               #: wall; "formation" where a view has no marks)
     jump_m: float | None = None  #: neighbouring rays whose lengths differ by more than this [m] leave the
                                #: wedge between them unknown (only the rays themselves are free): an
                                #: obstacle's edge lies there, and its corner may reach into the wedge
@@ -130,23 +134,28 @@ def formation_of(view: AgentView, margin: float = 0.0) -> Formation:
     return Formation.from_scenario(view.scenario, margin)
 
 
-def ray_hits(view: AgentView, self_margin: float = EgoMapConfig.self_margin):
+def ray_hits(view: AgentView, self_margin: float = EgoMapConfig.self_margin, own_hits: str = "formation"):
     """World ray end points (36, 2), and masks ``hit`` (something within range) and ``own`` (the hit is on
-    the agent's own formation)."""
+    the agent's own formation: ``own_hits`` as in :class:`EgoMapConfig`)."""
     p = view.pose
     ang = p.yaw + np.asarray(view.ray_angles, float)
     d = np.asarray(view.ray_dist, float)
     ends = np.column_stack([p.x + d * np.cos(ang), p.y + d * np.sin(ang)])
     hit = d < view.ray_max - 1e-6
     o = view.object_pose
-    own = formation_of(view, self_margin).contains((o.x, o.y, o.yaw), ends) & hit
-    return ends, hit, own
+    if own_hits not in ("formation", "sensed"):
+        raise ValueError(f"unknown own_hits {own_hits!r}; valid: 'formation', 'sensed'")
+    if own_hits == "sensed" and view.ray_own is not None:
+        own = np.asarray(view.ray_own, bool)
+    else:
+        own = formation_of(view, self_margin).contains((o.x, o.y, o.yaw), ends)
+    return ends, hit, own & hit
 
 
 def build(view: AgentView, cfg: EgoMapConfig = EgoMapConfig()) -> EgoMap:
     """The agent's egocentric map from its rays (see the module docstring)."""
     em = EgoMap(np.zeros((cfg.n, cfg.n), np.uint8), (view.pose.x, view.pose.y, view.pose.yaw), cfg, view.agent)
-    ends, hit, own = ray_hits(view, cfg.self_margin)
+    ends, hit, own = ray_hits(view, cfg.self_margin, cfg.own_hits)
     d = np.asarray(view.ray_dist, float)
     p = view.pose
     sh = 4  # sub-pixel bits
@@ -195,7 +204,7 @@ def perceived_walls(views, cfg: EgoMapConfig = EgoMapConfig(), thickness: float 
     for v in views:
         if v is None:
             continue
-        ends, hit, own = ray_hits(v, cfg.self_margin)
+        ends, hit, own = ray_hits(v, cfg.self_margin, cfg.own_hits)
         wall = hit & ~own
         n = len(ends)
         for i in np.flatnonzero(wall):

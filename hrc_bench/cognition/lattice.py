@@ -94,9 +94,13 @@ class LatticeSpace:
     pixel (0, 0) is at world ``origin`` = (ox, oy), ``cfg.raster_res`` metres a pixel (module docstring).
 
     ``free`` / ``clear`` (2·n_yaw, H, W): the raster C-space and the distance to its nearest obstacle [m];
-    ``lat_free`` / ``lat_clear`` (n_yaw, nj, ni): the same on the lattice (``shape``); ``yaws`` (n_yaw,)."""
+    ``lat_free`` / ``lat_clear`` (n_yaw, nj, ni): the same on the lattice (``shape``); ``yaws`` (n_yaw,).
+    ``clear_obst`` (H, W) uint8, optional: the obstacles the clearance (the edge penalty, the shortcuts'
+    comfort) is measured from, where they are not those that bound the free space (a map whose unknown
+    space is blocked but should not push the path away as a seen wall does); default ``obst``."""
 
-    def __init__(self, obst: np.ndarray, origin: tuple[float, float], form: Formation, cfg):
+    def __init__(self, obst: np.ndarray, origin: tuple[float, float], form: Formation, cfg,
+                 clear_obst: np.ndarray | None = None):
         self.cfg = cfg
         self.step = lattice_step(cfg)
         res = cfg.raster_res
@@ -105,12 +109,18 @@ class LatticeSpace:
         self.yaws = np.arange(cfg.n_yaw) * (2 * dsl)
         self.free, self.clear = [], []
         obst_f = obst.astype(np.float32)
+        clear_f = None if clear_obst is None else clear_obst.astype(np.float32)
         kr, kernels = footprint_kernels(form, cfg)
         for k in kernels:
             c = cv2.filter2D(obst_f, -1, k, anchor=(kr, kr), borderType=cv2.BORDER_CONSTANT)
             free = (c < 0.5).astype(np.uint8)
             self.free.append(free)
-            self.clear.append(cv2.distanceTransform(free, cv2.DIST_L2, 3) * res)
+            if clear_f is not None:
+                c = cv2.filter2D(clear_f, -1, k, anchor=(kr, kr), borderType=cv2.BORDER_CONSTANT)
+                self.clear.append(np.where(free, cv2.distanceTransform((c < 0.5).astype(np.uint8), cv2.DIST_L2, 3)
+                                           * res, 0.0).astype(np.float32))
+            else:
+                self.clear.append(cv2.distanceTransform(free, cv2.DIST_L2, 3) * res)
         self.free = np.stack(self.free).astype(bool)  # (2·n_yaw, H, W) raster C-space
         self.clear = np.stack(self.clear)             # (2·n_yaw, H, W) distance to the nearest C-obstacle [m]
         step = self.step

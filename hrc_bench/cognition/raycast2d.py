@@ -81,8 +81,10 @@ def make_view(spec: ScenarioSpec, agent: str, object_pose, ray_max: float = RAY_
     ang = me.yaw + RAY_ANGLES
     dirs = np.column_stack([np.cos(ang), np.sin(ang)])
     dist = cast((me.x, me.y), dirs, np.concatenate(segs) if segs else np.zeros((0, 2, 2)), np.array(circles), ray_max)
+    walls = cast((me.x, me.y), dirs, np.concatenate(segs[:len(spec.walls)]) if spec.walls else np.zeros((0, 2, 2)),
+                 np.zeros((0, 3)), ray_max)
     return AgentView(agent=agent, pose=me, object_pose=op, ray_angles=RAY_ANGLES.copy(), ray_dist=dist,
-                     ray_max=float(ray_max), goal=spec.goal, scenario=spec)
+                     ray_max=float(ray_max), goal=spec.goal, scenario=spec, ray_own=dist < walls - 1e-9)
 
 
 def make_views(spec: ScenarioSpec, object_pose=None, **kwargs) -> dict[str, AgentView]:

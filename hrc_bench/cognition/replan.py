@@ -129,15 +129,19 @@ class CognitionLayer:
         stray = r.stray_m if r.stray_m is not None else self.scenario.corridor_half_width
         path = np.vstack([self._origin[None, :2], self.anchors[:, :2]])
         reason = None
+        seg, _, off = closest_on_path(path, p[:2])
+        # how far along the known map the object is: the anchor it heads for, or the one whose segment it is
+        # nearest to (it may pass an anchor wide of ``reach_m`` and leave the index behind)
+        along = max(self.index, seg)
         if r.period_s is not None and t - self.last_plan_t >= r.period_s - 1e-9:
             reason = "period"
-        elif closest_on_path(path, p[:2])[2] > stray:
+        elif off > stray:
             reason = "stray"
         elif r.on_anchor_reached and reached:
             reason = "anchor reached"
         elif (self._known is not None and self._known < len(self.anchors)
-              and (self.index >= self._known        # heading past the seen map: now
-                   or (self.index >= self._known - 1 and t - self.last_plan_t >= self._frontier_s() - 1e-9))):
+              and (along >= self._known        # heading past the seen map: now
+                   or (along >= self._known - 1 and t - self.last_plan_t >= self._frontier_s() - 1e-9))):
             reason = "frontier"
         if reason is None:
             return False

@@ -193,34 +193,55 @@ class VisionProvider:
 
 
 def _frontier(space: LatticeSpace, spec: ScenarioSpec, dist: np.ndarray, fz: Fused, need: float,
-              yaw0: float, w_turn: float) -> int:
+              yaw0: float, w_turn: float, w_clear: float = 0.0, clear_d0: float = 0.3):
     """The lattice state to plan to when the goal is not in the known map: among the reachable states
     (finite cost ``dist`` from the object's pose), the one that leaves the least to go, h rounded to 0.1,
     ties to the cheapest to reach. h is an optimistic guess: the CoM's shortest way to the goal through
     everything not *seen* occupied (unknown space counts as free), at least ``need`` [m] from a seen
-    obstacle (:func:`grid_dijkstra` on the fused map at 0.1 m; the straight line where it finds none), plus
+    obstacle (:func:`grid_dijkstra` on the fused map at 0.1 m; the straight line where it finds none), each
+    step dearer by ``w_clear`` × (1 − (clearance − need) / ``clear_d0``) where it passes nearer than
+    ``need + clear_d0`` (so it makes for the middle of a gap, not the corner of the wall beside it), plus
     ``w_turn`` [m/rad] × the state's turn from the current heading ``yaw0`` (mod π: either end may lead).
     So a seen wall is not "near" the goal behind it, and the formation does not turn across its way only to
-    bring its CoM nearer (a table carried broadside fits the seen space farther ahead, not the gate after)."""
+    bring its CoM nearer (a table carried broadside fits the seen space farther ahead, not the gate after).
+
+    Returns ``(state, way)``: the lattice state, and ``way`` (n, 2), the CoM's geodesic from that state on to
+    the goal [m] (its last point the goal), or None where there is none (the straight line is the guess)."""
     X, Y = space.node_xy()
     k = max(1, int(round(0.1 / fz.res)))
     m = fz.occ.shape[0] // k
     occ = fz.occ[: m * k, : m * k].reshape(m, k, m, k).any(axis=(1, 3))
     res = fz.res * k
     origin = (fz.origin[0] + (k - 1) * fz.res / 2, fz.origin[1] + (k - 1) * fz.res / 2)
-    passable = cv2.distanceTransform((~occ).astype(np.uint8), cv2.DIST_L2, 3) * res >= need
+    d_occ = cv2.distanceTransform((~occ).astype(np.uint8), cv2.DIST_L2, 3) * res
+    passable = d_occ >= need
+    step_cost = 1.0 + w_clear * np.clip(1.0 - (d_occ - need) / clear_d0, 0.0, 1.0)
     length = np.hypot(X - spec.goal.x, Y - spec.goal.y)
     g = np.round([(spec.goal.x - origin[0]) / res, (spec.goal.y - origin[1]) / res]).astype(int)
     near = _nearest_true(passable, g[1], g[0], int(round(0.5 / res))) if (0 <= g[0] < m and 0 <= g[1] < m) else None
+    pred = None
+    c = np.clip(np.round((X - origin[0]) / res).astype(int), 0, m - 1)
+    r = np.clip(np.round((Y - origin[1]) / res).astype(int), 0, m - 1)
     if near is not None:
-        geo = grid_dijkstra(np.ones((m, m)), passable, near[0] * m + near[1])[0].reshape(m, m) * res
-        c = np.clip(np.round((X - origin[0]) / res).astype(int), 0, m - 1)
-        r = np.clip(np.round((Y - origin[1]) / res).astype(int), 0, m - 1)
+        geo, pred = grid_dijkstra(step_cost, passable, near[0] * m + near[1])
+        geo = geo.reshape(m, m) * res
         length = np.where(np.isfinite(geo[r, c]), geo[r, c], length)
     turn = np.abs(wrap(2 * (space.yaws - yaw0))) / 2                                     # (n_yaw,) in [0, π/2]
     h = (length[None] + w_turn * turn[:, None, None]).ravel()
     cand = np.flatnonzero(np.isfinite(dist))
-    return cand[np.lexsort((dist[cand], np.round(h[cand], 1)))[0]]
+    state = int(cand[np.lexsort((dist[cand], np.round(h[cand], 1)))[0]])
+    way = None
+    if pred is not None:
+        _, j, i = np.unravel_index(state, space.shape)
+        node = int(r[j, i]) * m + int(c[j, i])
+        if pred[node] >= 0:
+            cells = [node]
+            while pred[cells[-1]] >= 0:
+                cells.append(int(pred[cells[-1]]))
+            cells = np.array(cells[1:])
+            way = np.column_stack([origin[0] + (cells % m) * res, origin[1] + (cells // m) * res])
+            way = np.vstack([way, [(spec.goal.x, spec.goal.y)]])
+    return state, way
 
 
 def _finish(pts: np.ndarray, yaw0: float, g, spec: ScenarioSpec, spacing: float, append_goal: bool = True):
@@ -266,12 +287,16 @@ class FootprintVisionConfig(LatticeConfig):
     """Settings of :class:`FootprintVisionProvider`: the lattice search of :mod:`hrc_bench.cognition.lattice`
     (its fields) over the fused maps, plus these."""
 
-    egomap: EgoMapConfig = field(default_factory=lambda: EgoMapConfig(jump_m=0.3, hit_px=0.5, self_free_m=0.15))  #: (egomap.py)
+    egomap: EgoMapConfig = field(default_factory=lambda: EgoMapConfig(jump_m=0.3, hit_px=0.5, self_free_m=0.15,
+                                                                                      own_hits="sensed"))  #: (egomap.py)
     fuse_m: float = 14.0        #: side of the fused world-aligned grid [m]
     n_yaw: int = 24             #: heading bins (15°; 48 as the oracle doubled the plan time and won no more on S21, S23)
     clearance: float = 0.0      #: extra free space kept round the formation [m] (the map is pessimistic)
     comfort: float = 0.20       #: shortcuts keep min(comfort, the lattice path's) clearance [m]
     spacing: float = ANCHOR_SPACING
+    frontier_w_clear: float = 2.0  #: the frontier's way to the goal: cost of passing near a seen obstacle (:func:`_frontier`)
+    geodesic_guess: bool = True   #: beyond the frontier, follow the frontier's geodesic to the goal (else the straight line)
+    clear_from: str = "hits"    #: the clearance penalty and comfort are measured from "hits" (ray hits only) or "blocked" (all not seen free)
 
 
 _PLAN_CACHE: "collections.OrderedDict[tuple, tuple]" = collections.OrderedDict()
@@ -350,8 +375,14 @@ class FootprintVisionProvider:
         win = np.zeros((r1 - r0, c1 - c0), bool)
         rs, cs = slice(max(r0, 0), min(r1, H)), slice(max(c0, 0), min(c1, W))
         win[rs.start - r0:rs.stop - r0, cs.start - c0:cs.stop - c0] = fz.free[rs, cs]
+        hits = None
+        if cfg.clear_from == "hits":
+            hits = np.zeros_like(win, np.uint8)
+            hits[rs.start - r0:rs.stop - r0, cs.start - c0:cs.stop - c0] = fz.occ[rs, cs]
+        elif cfg.clear_from != "blocked":
+            raise ValueError(f"unknown clear_from {cfg.clear_from!r}; valid: 'hits', 'blocked'")
         origin = (fz.origin[0] + c0 * fz.res, fz.origin[1] + r0 * fz.res)
-        space = LatticeSpace((~win).astype(np.uint8), origin, form, cfg)
+        space = LatticeSpace((~win).astype(np.uint8), origin, form, cfg, clear_obst=hits)
         s = space.nearest(start, space.lat_free.ravel(), radii=(1, 2))
         if s is None:   # the formation's footprint does not fit the seen space where it stands (it grazes a
             v0 = VisionProvider()   # wall it is passing): vision-v0's path for its lateral centre, this once
@@ -364,7 +395,9 @@ class FootprintVisionProvider:
         if len(goals):
             target, reached = int(goals[np.argmin(dist[goals])]), True
         else:   # the frontier: the reachable state that leaves the least to go, the cheapest of those
-            target, reached = int(_frontier(space, spec, dist, fz, form.box[1] / 2 + 0.05, start[2], cfg.w_turn)), False
+            target, way = _frontier(space, spec, dist, fz, form.box[1] / 2 + 0.05, start[2], cfg.w_turn,
+                                    cfg.frontier_w_clear, cfg.clear_d0)
+            reached = False
         nodes = space.walk(pred, target)[::-1]
         path = np.array([start] + [space.node_pose(n) for n in nodes])
         if len(path) > 2 and np.hypot(*(path[1, :2] - start[:2])) < 1e-9 and abs(wrap(path[1, 2] - start[2])) < 1e-9:
@@ -377,6 +410,14 @@ class FootprintVisionProvider:
         if reached:
             return known, True, len(known), "vision-v1"
         g = spec.goal
-        rest = densify(np.array([path[-1], [g.x, g.y, g.yaw if spec.goal_yaw_tol is not None else path[-1, 2]]]),
-                       cfg.spacing, YAW_WEIGHT)
+        if way is None or not cfg.geodesic_guess:
+            way = np.array([[g.x, g.y]])
+        else:   # the geodesic, thinned to one point per anchor spacing, the goal last
+            d = np.r_[0.0, np.cumsum(np.hypot(*np.diff(np.vstack([path[-1, :2], way]), axis=0).T))]
+            keep = np.unique(np.searchsorted(d, np.arange(cfg.spacing, d[-1], cfg.spacing)))
+            way = np.vstack([way[np.clip(keep - 1, 0, len(way) - 1)], way[-1:]])
+        yaws = tangent_yaws(np.vstack([path[-1, :2], way]), path[-1, 2])[1:]
+        if spec.goal_yaw_tol is not None:
+            yaws[-1] = g.yaw
+        rest = densify(np.vstack([path[-1], np.column_stack([way, yaws])]), cfg.spacing, YAW_WEIGHT)
         return np.vstack([known, rest]), False, len(known), "vision-v1"

@@ -57,9 +57,9 @@ class Sensing:
         for a in AGENTS:
             st = states[a]
             origin = np.array([st.base_xy[0], st.base_xy[1], RAY_HEIGHT[a]])
-            rays[a] = self.world.scene.rays(origin, st.yaw, O.RAY_ANGLES, O.RAY_MAX, RAY_MASK[a])
+            rays[a], own = self.world.scene.ray_hits(origin, st.yaw, O.RAY_ANGLES, O.RAY_MAX, RAY_MASK[a])
             views[a] = AgentView(a, Pose2D(float(st.base_xy[0]), float(st.base_xy[1]), st.yaw), obj.pose2d,
-                                 O.RAY_ANGLES, rays[a], O.RAY_MAX, spec.goal, spec)
+                                 O.RAY_ANGLES, rays[a], O.RAY_MAX, spec.goal, spec, ray_own=own)
         return Snapshot(obj, states, rays, views)
 
     def observe(self, spec: ScenarioSpec, snap: Snapshot, anchors_xy: np.ndarray,

@@ -122,12 +122,18 @@ class Scene:
 
     def rays(self, origin: np.ndarray, yaw: float, angles: np.ndarray, max_dist: float, mask: int) -> np.ndarray:
         """Distances [m] along planar rays from ``origin`` (3,) at ``yaw + angles``; ``max_dist`` where no hit."""
+        return self.ray_hits(origin, yaw, angles, max_dist, mask)[0]
+
+    def ray_hits(self, origin: np.ndarray, yaw: float, angles: np.ndarray, max_dist: float,
+                 mask: int) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`rays`, and (n,) bool: the ray's first hit is not a wall (another body of ``mask``)."""
         dirs = np.stack([np.cos(yaw + angles), np.sin(yaw + angles), np.zeros_like(angles)], axis=1)
         ends = origin[None, :] + max_dist * dirs
         starts = np.repeat(origin[None, :], len(angles), axis=0)
         hits = p.rayTestBatch(starts.tolist(), ends.tolist(), collisionFilterMask=mask, physicsClientId=self.client)
         frac = np.array([h[2] if h[0] >= 0 else 1.0 for h in hits])
-        return frac * max_dist
+        other = np.array([h[0] >= 0 and h[0] not in self.wall_set for h in hits], bool)
+        return frac * max_dist, other
 
     def close(self) -> None:
         try:

@@ -77,3 +77,17 @@ def test_lattice_resolution_must_be_an_even_multiple_of_the_raster():
     with pytest.raises(ValueError, match="even multiple"):
         lattice_step(LatticeConfig(lattice_res=0.15, raster_res=0.05))
     assert lattice_step(LatticeConfig()) == 2
+
+
+def test_clearance_can_be_measured_from_other_obstacles_than_those_that_bound_the_free_space():
+    """``clear_obst``: the free space is the same, the clearance is measured from those obstacles only (a map
+    whose unknown space blocks the path but should not push it away as a seen wall does)."""
+    obst = wall_with_gap(1.6)
+    seen = np.zeros_like(obst)
+    seen[:, : obst.shape[1] // 2] = obst[:, : obst.shape[1] // 2]   # only the left half's walls were seen
+    cfg = LatticeConfig(n_yaw=24, clearance=0.0)
+    a = LatticeSpace(obst, (0.0, 0.0), FORM, cfg)
+    b = LatticeSpace(obst, (0.0, 0.0), FORM, cfg, clear_obst=seen)
+    np.testing.assert_array_equal(a.free, b.free)
+    assert (b.clear >= a.clear - 1e-6).all() and (b.clear > a.clear + 0.5).any()
+    assert (b.clear[~b.free] == 0).all()

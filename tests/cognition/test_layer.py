@@ -94,6 +94,11 @@ def test_frontier_providers_are_asked_again_at_the_edge_of_the_seen_map():
     assert layer.update(1.0, views, (0.9, 0.0, 0.0)) and layer.last_reason == "frontier"
     layer.reset(spec, np.random.default_rng(0), views)
     assert layer.update(0.3, views, (1.7, 0.0, 0.0)) and layer.last_reason == "frontier"   # past it: at once
+    # an object that passes the anchors wide of reach_m leaves the index behind (here at anchor 1): it is
+    # past the frontier all the same, by the segment it is nearest to
+    layer = CognitionLayer({"g1": _FrontierStub(), "human": _FrontierStub()}, ReplanRule(period_s=None, stray_m=5.0))
+    layer.reset(spec, np.random.default_rng(0), views)
+    assert layer.update(0.3, views, (1.75, 0.6, 0.0)) and layer.last_reason == "frontier"
     # a provider that does not declare frontier_replan_s is never asked for this reason
     layer = CognitionLayer({"g1": _FrontierStub(), "human": StraightProvider()}, ReplanRule(period_s=None))
     layer.reset(spec, np.random.default_rng(0), views)

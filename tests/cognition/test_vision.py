@@ -5,7 +5,7 @@ import pytest
 
 from hrc_bench.cognition.footprint import Formation, FormationChecker
 from hrc_bench.cognition.raycast2d import make_views
-from hrc_bench.cognition.vision import FootprintVisionProvider, VisionProvider
+from hrc_bench.cognition.vision import FootprintVisionConfig, FootprintVisionProvider, VisionProvider
 
 from hrc_bench import plugins
 
@@ -91,3 +91,31 @@ def test_v1_plans_heading_through_the_gate_where_v0_does_not_look():
     assert len(beyond), "the plan reaches through the gate"
     at_gate = known[np.argmin(np.abs(known[:, 0] - 2.5))]
     assert abs(np.remainder(at_gate[2] + np.pi / 2, np.pi) - np.pi / 2) <= np.radians(16)
+
+
+def _crossing_y(path, x):
+    """y where the planar polyline ``path`` (n, ≥2) first crosses the line x = ``x``."""
+    for a, b in zip(path[:-1], path[1:]):
+        if (a[0] - x) * (b[0] - x) <= 0 and a[0] != b[0]:
+            return a[1] + (x - a[0]) / (b[0] - a[0]) * (b[1] - a[1])
+    raise AssertionError("the path does not cross x = %.2f" % x)
+
+
+def test_v1_guess_beyond_the_seen_map_goes_round_the_seen_walls():
+    """S21 from the start: the gate is not yet in the seen map, the goal (5, 0) lies behind the lower wall's
+    end. Beyond the frontier, v1 follows the frontier's geodesic: the CoM crosses the wall line inside the gate
+    (0.1 < y < 1.1), clear of the wall's end by more than the table's half width; the straight guess
+    (``geodesic_guess=False``) runs into the lower wall."""
+    spec = spec_of("HRC-S21-v0")
+    views = make_views(spec)
+    start = np.array([[spec.start.x, spec.start.y]])
+    ys = {}
+    for geo in (True, False):
+        v = FootprintVisionProvider(FootprintVisionConfig(geodesic_guess=geo))
+        a = v.propose(views["g1"])
+        assert not v.last_reached_goal and v.last_frontier_index < len(a)
+        assert np.hypot(a[-1, 0] - spec.goal.x, a[-1, 1] - spec.goal.y) < 1e-9
+        ys[geo] = _crossing_y(np.vstack([start, a[:, :2]]), 2.5)
+    half = Formation.from_scenario(spec).box[1] / 2
+    assert 0.1 + half < ys[True] < 1.1, ys
+    assert ys[False] < 0.1, ys
