@@ -52,7 +52,9 @@ class CognitionLayer:
 
     ``anchors`` (K, 3): the current consensus sequence (world frame, x [m], y [m], yaw [rad]).
     ``provider_ids``: ``{"g1": id, "human": id}``. ``sources``: which provider actually produced each
-    agent's last proposal (differs from the id when the vlm fell back to vision).
+    agent's last proposal (differs from the id when the vlm fell back to vision). ``n_fallbacks``: the
+    proposals of this episode that a fallback made (``sources`` not the provider's own ``source``, by default
+    its id's name: ``vlm`` answered by ``vision``, ``vision-v1`` by ``vision``).
     """
 
     def __init__(self, providers: dict, rule: ReplanRule | None = None):
@@ -67,6 +69,7 @@ class CognitionLayer:
         self.last_plan_t = 0.0
         self.last_reason = ""
         self.sources: dict[str, str] = {}
+        self.n_fallbacks = 0
         self.scenario: ScenarioSpec | None = None
         self._origin = np.zeros(3)
         self._known: int | None = None   # anchors[:_known] lie in the map the agents have seen (frontier providers)
@@ -87,7 +90,7 @@ class CognitionLayer:
         self.scenario = scenario
         for p in self.providers.values():
             p.reset(scenario, rng)
-        self.n_replans = 0
+        self.n_replans = self.n_fallbacks = 0
         self._plan(0.0, views, "reset")
 
     def _plan(self, t: float, views: dict, reason: str) -> None:
@@ -95,7 +98,9 @@ class CognitionLayer:
         props = []
         for a in AGENTS:
             props.append(self.providers[a].propose(vs[a]))
-            self.sources[a] = getattr(self.providers[a], "last_source", None) or self.providers[a].id.split("-")[0]
+            p = self.providers[a]
+            self.sources[a] = getattr(p, "last_source", None) or p.id.split("-")[0]
+            self.n_fallbacks += self.sources[a] != (getattr(p, "source", None) or p.id.split("-")[0])
         start = _pose3(vs["g1"].object_pose)
         chk = None
         if props[0].shape != props[1].shape or not np.allclose(props[0], props[1]):
@@ -174,6 +179,6 @@ class CognitionLayer:
         """JSON-serialisable summary for the env's ``info``."""
         return {"anchors": np.round(self.anchors, 4).tolist(), "anchor_index": self.index,
                 "provider_ids": self.provider_ids, "sources": dict(self.sources),
-                "replans": self.n_replans, "last_replan_t": self.last_plan_t, "last_replan_reason": self.last_reason,
+                "replans": self.n_replans, "fallbacks": self.n_fallbacks, "last_replan_t": self.last_plan_t, "last_replan_reason": self.last_reason,
                 "disagreement_m": round(self.last_disagreement_m, 4),
                 "rule": asdict(self.rule)}

@@ -328,6 +328,7 @@ class FootprintVisionProvider:
     last plan's wall time (a cached plan: the one computed for the partner's identical fused map)."""
 
     id = "vision-v1"
+    source = "vision-v1"      #: ``last_source`` when the plan is this provider's own (else "vision": v0's)
     frontier_replan_s = 1.0   #: the cognition layer replans at the frontier at most this often [s]
 
     def __init__(self, config: FootprintVisionConfig | None = None, **kwargs):

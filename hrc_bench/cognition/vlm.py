@@ -115,6 +115,7 @@ class VLMProvider:
     """VLM-chosen anchors with a logged fallback to ``vision`` (see the module docstring)."""
 
     id = "vlm-v0"
+    source = "vlm"   #: ``last_source`` when the model's answer was used (else "vision": the fallback's)
 
     def __init__(self, config: VLMConfig | None = None, fallback=None, **kwargs):
         self.config = config or VLMConfig.from_env(**kwargs)

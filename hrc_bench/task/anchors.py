@@ -11,6 +11,7 @@ task does, with the scenario's geometry, so a planning failure can be told from 
 | anchor_length_ratio    | the length of the anchor segments the object completed (on success, the rest of the last plan too) ÷ the length of the oracle's path from the episode's start [m/m]; None where the oracle finds none |
 | anchor_disagreement_m  | the largest disagreement of the two agents' proposals before consensus over the episode's plans [m] (cognition/consensus.py ``disagreement``) |
 | replans                | plans made after the reset's                                                             |
+| anchor_fallbacks       | the agents' proposals (two per plan) that a provider's fallback made: ``vlm`` answered by ``vision``, ``vision-v1`` by ``vision`` (``CognitionLayer.n_fallbacks``) |
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ class AnchorAudit:
     after every policy step's update, :meth:`result` at the end."""
 
     KEYS = ("anchor_clearance_m", "anchor_crossed_wall", "planning_failure", "anchor_length_ratio",
-            "anchor_disagreement_m", "replans")
+            "anchor_disagreement_m", "replans", "anchor_fallbacks")
 
     def __init__(self):
         self._checkers: dict = {}
@@ -43,10 +44,12 @@ class AnchorAudit:
         self.current: tuple | None = None   # (plan, segment index) the object heads along
         self._seg = np.zeros(0)             # the current plan's segment lengths [m]
         self.clearance, self.done_m, self.disagreement, self.replans = math.inf, 0.0, 0.0, 0
+        self.fallbacks = 0
         self._oracle_m: float | None | bool = False   # False: not computed yet
 
     def follow(self, layer) -> None:
         """The layer's state now: the segment the object heads along is checked once per plan and index."""
+        self.fallbacks = max(self.fallbacks, int(getattr(layer, "n_fallbacks", 0)))
         key = (layer.n_replans, layer.index)
         if key in self.seen:
             return
@@ -83,4 +86,5 @@ class AnchorAudit:
         return {"anchor_clearance_m": clear, "anchor_crossed_wall": crossed,
                 "planning_failure": bool(failure is not None and crossed),
                 "anchor_length_ratio": round(done / oracle, 4) if oracle else None,
-                "anchor_disagreement_m": round(self.disagreement, 4), "replans": int(self.replans)}
+                "anchor_disagreement_m": round(self.disagreement, 4), "replans": int(self.replans),
+                "anchor_fallbacks": int(self.fallbacks)}

@@ -34,6 +34,7 @@ def test_every_provider_in_every_scenario(name):
         info = layer.info()
         assert info["provider_ids"] == {"g1": f"{name}-v0", "human": f"{name}-v0"}
         assert set(info["sources"]) == {"g1", "human"}
+        assert info["fallbacks"] == (2 if name == "vlm" else 0)   # both agents' proposals, this one plan
     if name == "vlm":
         assert layer.info()["sources"] == {"g1": "vision", "human": "vision"}  # no endpoint: fallback
 

@@ -40,6 +40,10 @@ def test_a_plan_through_the_wall_is_a_planning_failure_and_the_oracles_is_not():
         audit.follow(layer)
     r = audit.result(success=False, failure="collision")
     assert r["anchor_crossed_wall"] and r["planning_failure"] and r["anchor_clearance_m"] == 0.0
+    assert r["anchor_fallbacks"] == 0
+    layer.n_fallbacks = 2      # both agents' proposals were a fallback's
+    audit.follow(layer)
+    assert audit.result(success=False, failure="collision")["anchor_fallbacks"] == 2
     assert r["replans"] == 0 and abs(r["anchor_length_ratio"] * audit._oracle_length() - 2.5) < 1e-3  # 2 segments done
 
     audit.reset(S21, start)
