@@ -18,6 +18,8 @@ Outputs, all regenerated from the records (never edited by hand):
   ``FAILURE_REPLAY`` there (scripts/failure_replays.py makes them) gets a row linking it — and the MP4 of the
   same name, when there is one — with its agent, partner, cause and time (read and sha-checked, never run).
 
+- The cognition track (evaluation/cognition_track.py): each agent's records with other anchors, paired with its
+  own oracle record on the same episodes, with the anchor metrics (planning failures, fallbacks, clearance).
 - SR by partner model and by partner model × category (the cells protocol v2's ranges are calibrated on).
 - Archived: once any record uses the newest protocol (``evaluation/manifest.py`` ``PROTOCOLS``), records of an
   older one leave every table, pairing and warning and are listed, one row each, in their own section
@@ -46,6 +48,8 @@ from hrc_bench.scenario import CATEGORIES
 from hrc_bench.evaluation import records as rec_mod
 from hrc_bench.evaluation.behaviour import canonical_digest, same_behaviour
 from hrc_bench.evaluation import stats
+from hrc_bench.evaluation.cognition_track import HEAD as COGNITION_HEAD, NOTE as COGNITION_NOTE, cells as track_cells, \
+    cognition_track
 from hrc_bench.evaluation.log import atomic_write_text
 from hrc_bench.evaluation.manifest import PROTOCOLS, protocol_of
 
@@ -109,6 +113,10 @@ def _groups(recs: list[dict]) -> dict[tuple[str, str], list[dict]]:
     for r in recs:
         g.setdefault((r["agent"]["id"], r["anchors"]), []).append(r)
     return g
+
+
+COGNITION_TITLE = ("Cognition track: each agent with anchors from the agents' own view, paired with its oracle "
+                   "anchors (the paper's Table IV generalized)")
 
 
 def _order(agent_ids) -> list[str]:
@@ -732,6 +740,10 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         parts += ["## Ablations — layout of the paper's Table IV", "",
                   _md_table(["Variant", "Agent", "Anchors"] + sub, t["abl"]), ""]
+    cog = t.get("cognition") or {"rows": [], "notes": []}
+    if cog["rows"]:
+        parts += [f"## {COGNITION_TITLE}", "", _md_table(COGNITION_HEAD, track_cells(cog["rows"], esc)), "",
+                  COGNITION_NOTE, ""] + [f"- {esc(m)}" for m in cog["notes"]] + ([""] if cog["notes"] else [])
     if t.get("failures"):
         head = FAILURES_HEAD[: len(t["failures"][0])]
         parts += ["## Typical failures (replays)", "", _md_table(head, t["failures"]), "", FAILURES_NOTE, ""]
@@ -813,6 +825,10 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     if t["abl"]:
         sub = [x for s in t["abl_sids"] for x in (f"{esc(s.split('-')[1])} SR", f"{esc(s.split('-')[1])} Γ (s)")]
         body += ["<h2>Ablations (Table IV layout)</h2>", _html_table(["Variant", "Agent", "Anchors"] + sub, t["abl"])]
+    cog = t.get("cognition") or {"rows": [], "notes": []}
+    if cog["rows"]:
+        body += [f"<h2>{esc(COGNITION_TITLE)}</h2>", _html_table(COGNITION_HEAD, track_cells(cog["rows"], esc)),
+                 f"<p>{spans(esc(COGNITION_NOTE))}</p>"] + [f"<p>{esc(m)}</p>" for m in cog["notes"]]
     if t.get("failures"):
         linked = [[re.sub(r"\[([^\]]*)\]\(([^)]*)\)", r"<a href='\2'>\1</a>", c) for c in row] for row in t["failures"]]
         body += ["<h2>Typical failures (replays)</h2>", _html_table(FAILURES_HEAD[: len(linked[0])], linked),
@@ -1080,6 +1096,7 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
     t["tracks"] = [(name, _tables([r for r in g if r["split"] == primary]), stats_v2(g)) for name, g in by_track.items()]
+    t["cognition"] = cognition_track(recs, _groups, _seed_order, _order)
     t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=recs)
     t["archived"] = (record_rows([(p, r) for p, r in rep.records if id(r) in old], kept=_dedupe(archived)),
                      sorted({protocol_of(r["split"]) for r in archived}))

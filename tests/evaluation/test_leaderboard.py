@@ -475,3 +475,26 @@ def test_each_training_track_has_its_own_table_and_budgets_never_mix(tmp_path):
     assert "mappo-v0" in sec_1m.split("### ")[0] and "happo-v0" not in sec_1m.split("### ")[0]
     html = (tmp_path / "index.html").read_text()
     assert "Track 100k" in html and "Track 1M" in html
+
+
+def test_cognition_track_pairs_each_provider_with_the_same_agents_oracle_episodes(tmp_path):
+    """Full-manifest rows pair every episode; a record of some scenarios pairs those scenarios' oracle episodes
+    and names them; the anchor metrics are counted where the episodes carry them, `--` where they do not."""
+    write(tmp_path, "oracle.json", make_record("robot-script-v0", {"S11": 50, "S21": 50}, n=20))
+    vis = make_record("robot-script-v0", {"S11": 50, "S21": 25}, n=20, anchors="vision-v1")   # loses S21 5..9
+    for e in vis["episodes"]:
+        e.update(planning_failure=e["scenario_id"] == "HRC-S21-v0" and e["episode"] in (10, 11),
+                 anchor_fallbacks=1, replans=1, anchor_clearance_m=0.2)
+    records.validate(vis)
+    write(tmp_path, "vision.json", vis)
+    write(tmp_path, "straight.json", make_record("robot-script-v0", {"S21": 0}, n=20, anchors="straight"))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    rows = {r[2]: r for r in _rows(_section(md, "Cognition track"))}
+    assert set(rows) == {"vision-v1", "straight"}
+    split, agent, anchors, where, n, sr, sr_o, cats, delta, b, c, p, p_holm, pf, fb, clear = rows["vision-v1"]
+    assert (agent, where, n, b, c, pf, fb, clear) == ("robot-script-v0", "all 2", "40", "0", "5", "2", "40 of 160", "0.20")
+    assert sr.startswith("37.5 [") and sr_o == "50.0" and cats == "OSP 50.0 / 50.0 · SCT 25.0 / 50.0"
+    assert delta.startswith("-12.5 [") and float(p) == pytest.approx(2 * 0.5 ** 5, rel=1e-2)
+    assert float(p_holm) >= float(p)
+    s = rows["straight"]
+    assert s[3:5] == ["S21", "20"] and s[9:11] == ["0", "10"] and s[13:] == ["--", "--", "--"]
