@@ -193,7 +193,7 @@ class VisionProvider:
 
 
 def _frontier(space: LatticeSpace, spec: ScenarioSpec, dist: np.ndarray, fz: Fused, need: float,
-              yaw0: float, w_turn: float, w_clear: float = 0.0, clear_d0: float = 0.3):
+              yaw0: float, w_turn: float, w_clear: float = 0.0, clear_d0: float = 0.3, state: int | None = None):
     """The lattice state to plan to when the goal is not in the known map: among the reachable states
     (finite cost ``dist`` from the object's pose), the one that leaves the least to go, h rounded to 0.1,
     ties to the cheapest to reach. h is an optimistic guess: the CoM's shortest way to the goal through
@@ -204,6 +204,8 @@ def _frontier(space: LatticeSpace, spec: ScenarioSpec, dist: np.ndarray, fz: Fus
     ``w_turn`` [m/rad] × the state's turn from the current heading ``yaw0`` (mod π: either end may lead).
     So a seen wall is not "near" the goal behind it, and the formation does not turn across its way only to
     bring its CoM nearer (a table carried broadside fits the seen space farther ahead, not the gate after).
+
+    ``state``: a state chosen by someone else (the vlm's cell), for which only ``way`` is wanted.
 
     Returns ``(state, way)``: the lattice state, and ``way`` (n, 2), the CoM's geodesic from that state on to
     the goal [m] (its last point the goal), or None where there is none (the straight line is the guess)."""
@@ -229,7 +231,8 @@ def _frontier(space: LatticeSpace, spec: ScenarioSpec, dist: np.ndarray, fz: Fus
     turn = np.abs(wrap(2 * (space.yaws - yaw0))) / 2                                     # (n_yaw,) in [0, π/2]
     h = (length[None] + w_turn * turn[:, None, None]).ravel()
     cand = np.flatnonzero(np.isfinite(dist))
-    state = int(cand[np.lexsort((dist[cand], np.round(h[cand], 1)))[0]])
+    if state is None:
+        state = int(cand[np.lexsort((dist[cand], np.round(h[cand], 1)))[0]])
     way = None
     if pred is not None:
         _, j, i = np.unravel_index(state, space.shape)
@@ -337,11 +340,17 @@ class FootprintVisionProvider:
         self.last_frontier_index = 0
         self.last_plan_ms = 0.0
         self.last_source = "vision-v1"
+        self.last_target: int | None = None
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         self.last_reached_goal, self.last_frontier_index = False, 0
 
-    def propose(self, view: AgentView) -> np.ndarray:
+    def propose(self, view: AgentView, targets: np.ndarray | None = None) -> np.ndarray:
+        """Anchors (K, 3) for ``view`` (class docstring). ``targets`` (n, 2) world points [m], optional: where
+        the goal is not in the seen map, the plan goes to the last of them the formation can reach through
+        the seen free space (a state within 0.5 m of it: inside
+        the VLM's 1 m cell) instead of the frontier's choice; ``last_target``
+        says which one it took (None: the frontier's own choice, or the goal)."""
         t0 = time.perf_counter()
         cfg = self.config
         spec, o = view.scenario, view.object_pose
@@ -350,24 +359,26 @@ class FootprintVisionProvider:
         start = np.array([o.x, o.y, o.yaw], float)
         key = (hashlib.sha1(np.packbits(fz.free).tobytes() + np.packbits(fz.occ).tobytes()).hexdigest(), fz.origin,
                spec.id, spec.goal,
-               tuple(np.round(start, 9)), repr(cfg))
+               tuple(np.round(start, 9)), repr(cfg),
+               None if targets is None else np.round(np.asarray(targets, float), 9).tobytes())
         if key in _PLAN_CACHE:
             _PLAN_CACHE.move_to_end(key)
         else:
-            _PLAN_CACHE[key] = self._plan(fz, spec, start, view)
+            _PLAN_CACHE[key] = self._plan(fz, spec, start, view, targets)
             while len(_PLAN_CACHE) > _PLAN_CACHE_SIZE:
                 _PLAN_CACHE.popitem(last=False)
-        anchors, self.last_reached_goal, self.last_frontier_index, self.last_source = _PLAN_CACHE[key]
+        anchors, self.last_reached_goal, self.last_frontier_index, self.last_source, self.last_target = \
+            _PLAN_CACHE[key]
         self.last_plan_ms = (time.perf_counter() - t0) * 1e3
         return anchors.copy()
 
-    def _plan(self, fz: Fused, spec: ScenarioSpec, start: np.ndarray, view: AgentView):
+    def _plan(self, fz: Fused, spec: ScenarioSpec, start: np.ndarray, view: AgentView, targets=None):
         cfg = self.config
         form = Formation.from_scenario(spec)
         step = lattice_step(cfg)
         rows, cols = np.nonzero(fz.free)
         if not len(rows):   # nothing seen free: head for the goal
-            return _finish(start[None, :2], start[2], spec.goal, spec, cfg.spacing)[0], False, 0, "vision-v1"
+            return _finish(start[None, :2], start[2], spec.goal, spec, cfg.spacing)[0], False, 0, "vision-v1", None
         # crop to the seen space, padded by the formation's reach, on the lattice's pixel grid
         pad = int(math.ceil((form.radius + 0.3) / cfg.raster_res / step)) * step
         r0, c0 = (rows.min() - pad) // step * step, (cols.min() - pad) // step * step
@@ -388,16 +399,24 @@ class FootprintVisionProvider:
         if s is None:   # the formation's footprint does not fit the seen space where it stands (it grazes a
             v0 = VisionProvider()   # wall it is passing): vision-v0's path for its lateral centre, this once
             anchors = v0.propose(view)
-            return anchors, v0.last_reached_goal, v0.last_frontier_index, "vision"
+            return anchors, v0.last_reached_goal, v0.last_frontier_index, "vision", None
         dist, pred = space.search([s])
         reach = np.isfinite(dist)
         goals = goal_nodes(space, spec, required=False)
         goals = goals[reach[goals]]
+        chosen = None
         if len(goals):
             target, reached = int(goals[np.argmin(dist[goals])]), True
         else:   # the frontier: the reachable state that leaves the least to go, the cheapest of those
+            for k in range(len(targets) - 1, -1, -1) if targets is not None else ():
+                t = np.asarray(targets[k], float)
+                node = space.nearest(np.array([t[0], t[1], math.atan2(t[1] - start[1], t[0] - start[0])]), reach,
+                                     radii=(1, 3, 5))
+                if node is not None:
+                    chosen = (k, node)
+                    break
             target, way = _frontier(space, spec, dist, fz, form.box[1] / 2 + 0.05, start[2], cfg.w_turn,
-                                    cfg.frontier_w_clear, cfg.clear_d0)
+                                    cfg.frontier_w_clear, cfg.clear_d0, state=None if chosen is None else chosen[1])
             reached = False
         nodes = space.walk(pred, target)[::-1]
         path = np.array([start] + [space.node_pose(n) for n in nodes])
@@ -409,7 +428,7 @@ class FootprintVisionProvider:
         path = space.shortcut(path, cfg.comfort)
         known = densify(path, cfg.spacing, YAW_WEIGHT)
         if reached:
-            return known, True, len(known), "vision-v1"
+            return known, True, len(known), "vision-v1", None
         g = spec.goal
         if way is None or not cfg.geodesic_guess:
             way = np.array([[g.x, g.y]])
@@ -421,4 +440,4 @@ class FootprintVisionProvider:
         if spec.goal_yaw_tol is not None:
             yaws[-1] = g.yaw
         rest = densify(np.vstack([path[-1], np.column_stack([way, yaws])]), cfg.spacing, YAW_WEIGHT)
-        return np.vstack([known, rest]), False, len(known), "vision-v1"
+        return np.vstack([known, rest]), False, len(known), "vision-v1", None if chosen is None else chosen[0]

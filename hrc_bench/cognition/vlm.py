@@ -239,3 +239,62 @@ class VLMProvider:
             yaws[-1] = g.yaw
         self.last_cells = kept
         return densify(np.column_stack([P, yaws]), ANCHOR_SPACING, yaw_weight=0.0)
+
+
+class VLMFootprintProvider:
+    """``vlm-v1``: the model chooses where the formation heads when the goal is not yet in the seen map, and
+    ``vision-v1``'s feasibility filter decides whether it can (module docstring for the client).
+
+    Per plan: the model's cells (``VLMProvider.query``, the same prompt and endpoint) become world points (cell
+    centres of the asking agent's egocentric map); :meth:`FootprintVisionProvider.propose` with those points
+    as ``targets`` plans the formation's footprint through the space the agents have seen free to the last of
+    them it can reach — the model's cells are proposals, the map says which are feasible — and goes on from
+    there as vision-v1 does. Where the goal is in the seen map, vision-v1 plans to it and the model's cells
+    are not needed. When the query fails, or none of its cells is reachable, the plan is vision-v1's own: a
+    fallback (``last_source`` ``"vision-v1"``, ``last_error`` why), counted by the cognition layer."""
+
+    id = "vlm-v1"
+    source = "vlm"
+
+    def __init__(self, config: VLMConfig | None = None, planner=None, **kwargs):
+        from hrc_bench.cognition.vision import FootprintVisionProvider
+        self.client = VLMProvider(config, **kwargs)
+        self.config = self.client.config
+        self.planner = planner or FootprintVisionProvider()
+        self.frontier_replan_s = self.planner.frontier_replan_s
+        self.last_source: str | None = None
+        self.last_error: str | None = None
+        self.last_cells: list[str] = []
+
+    @property
+    def last_frontier_index(self) -> int:
+        return self.planner.last_frontier_index
+
+    @property
+    def last_reached_goal(self) -> bool:
+        return self.planner.last_reached_goal
+
+    def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
+        self.planner.reset(scenario, rng)
+        self.last_source, self.last_error, self.last_cells = None, None, []
+
+    def propose(self, view: AgentView) -> np.ndarray:
+        try:
+            cells = self.client.query(view)
+        except VLMError as exc:
+            self.last_error, self.last_cells = str(exc), []
+            log.warning("vlm-v1: %s; falling back to vision-v1", exc)
+            anchors = self.planner.propose(view)
+            self.last_source = "vision-v1"
+            return anchors
+        em = build(view, self.config.egomap)
+        anchors = self.planner.propose(view, targets=np.array([em.cell_center(c) for c in cells]))
+        k = self.planner.last_target
+        if self.planner.last_reached_goal:
+            self.last_source, self.last_error, self.last_cells = "vlm", None, []
+        elif k is None:
+            self.last_source, self.last_cells = "vision-v1", []
+            self.last_error = f"none of the cells {cells} is reachable for the formation in the seen map"
+        else:
+            self.last_source, self.last_error, self.last_cells = "vlm", None, cells[:k + 1]
+        return anchors

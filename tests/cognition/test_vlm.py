@@ -10,7 +10,10 @@ import pytest
 
 from hrc_bench import plugins
 from hrc_bench.cognition.raycast2d import make_views
-from hrc_bench.cognition.vlm import VLMConfig, VLMProvider, parse_cells
+from hrc_bench.cognition import standin_server
+from hrc_bench.cognition.footprint import Formation, FormationChecker
+from hrc_bench.cognition.vision import FootprintVisionProvider
+from hrc_bench.cognition.vlm import VLMConfig, VLMFootprintProvider, VLMProvider, parse_cells
 
 
 class _Handler(BaseHTTPRequestHandler):
@@ -33,6 +36,8 @@ class _Handler(BaseHTTPRequestHandler):
             return
         if mode == "malformed":
             payload = b'{"choices": [{"message": {"content": "I would go left, then maybe right."}}]}'
+        elif mode == "far":
+            payload = b'{"choices": [{"message": {"content": "{\\"cells\\": [\\"A8\\"]}"}}]}'
         elif mode == "notjson":
             payload = b"<html>not json</html>"
         else:
@@ -123,3 +128,52 @@ def test_parse_cells():
     assert parse_cells("go C4 then D5", 8) == ["C4", "D5"]
     with pytest.raises(Exception):
         parse_cells("no idea", 8)
+
+
+def test_standin_server_answers_the_straight_line_to_the_goal():
+    """The stand-in reads the object's cell and the goal from the prompt and answers the cells toward the goal,
+    each nearer to it than the last, over HTTP as a chat-completions server."""
+    srv, url = standin_server.start()
+    try:
+        for sid in ("HRC-S22-v0", "HRC-S33-v0"):
+            spec = plugins.load("scenarios", sid)
+            view = make_views(spec)["g1"]
+            client = VLMProvider(VLMConfig(url=url, timeout_s=2.0, retries=0))
+            body, em = client.build_request(view)
+            cells = standin_server.answer(body["messages"][0]["content"][0]["text"])
+            assert cells and client.query(view) == cells
+            d = [np.hypot(*(em.cell_center(c) - (spec.goal.x, spec.goal.y))) for c in cells]
+            d0 = np.hypot(view.object_pose.x - spec.goal.x, view.object_pose.y - spec.goal.y)
+            assert all(b < a + 1e-9 for a, b in zip([d0] + d, d)), (sid, cells, np.round(d, 2))
+        assert standin_server.answer("no grid here") == []
+    finally:
+        srv.shutdown()
+
+
+def test_vlm_v1_plans_to_a_reachable_cell_and_falls_back_to_vision_v1_otherwise(server, caplog):
+    """vlm-v1: the model's cells go through vision-v1's feasibility filter. On S22 the stand-in's first cells
+    are reachable: the plan is the model's, clear of the true walls inside the seen map. A cell nobody has
+    seen (the map's far corner) is not: the plan is vision-v1's own, the error says why. No server: likewise."""
+    srv, url = standin_server.start()
+    try:
+        spec = plugins.load("scenarios", "HRC-S22-v0")
+        view = make_views(spec)["g1"]
+        p = VLMFootprintProvider(VLMConfig(url=url, timeout_s=2.0, retries=0))
+        a = p.propose(view)
+        assert p.last_source == "vlm" and p.last_error is None and p.last_cells
+        own = FootprintVisionProvider().propose(view)
+        assert a.shape != own.shape or not np.allclose(a, own)          # the model's choice, not the frontier's
+        chk = FormationChecker(spec.walls, Formation.from_scenario(spec), arena=spec.arena)
+        start = np.array([spec.start.x, spec.start.y, spec.start.yaw])
+        assert chk.path_free(np.vstack([start, a[:p.last_frontier_index]]))
+        assert np.hypot(a[-1, 0] - spec.goal.x, a[-1, 1] - spec.goal.y) < 1e-9
+    finally:
+        srv.shutdown()
+    _Handler.mode = "far"
+    p = VLMFootprintProvider(VLMConfig(url=server, timeout_s=2.0, retries=0))
+    np.testing.assert_array_equal(p.propose(view), own)
+    assert p.last_source == "vision-v1" and "['A8']" in p.last_error and "reachable" in p.last_error
+    p = VLMFootprintProvider(VLMConfig(url="", retries=0))
+    with caplog.at_level("WARNING"):
+        np.testing.assert_array_equal(p.propose(view), own)
+    assert p.last_source == "vision-v1" and "no VLM endpoint" in p.last_error and "vlm-v1" in caplog.text
