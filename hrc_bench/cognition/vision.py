@@ -395,7 +395,10 @@ class FootprintVisionProvider:
             raise ValueError(f"unknown clear_from {cfg.clear_from!r}; valid: 'hits', 'blocked'")
         origin = (fz.origin[0] + c0 * fz.res, fz.origin[1] + r0 * fz.res)
         space = LatticeSpace((~win).astype(np.uint8), origin, form, cfg, clear_obst=hits)
-        s = space.nearest(start, space.lat_free.ravel(), radii=(1, 2))
+        # the start state: a free one near the object, headed as it is (within 1.5 bins): a state of another
+        # heading is another pose, and the step to it would turn the formation unchecked
+        near_yaw = np.abs(wrap(space.yaws - start[2])) <= 1.5 * (2 * math.pi / cfg.n_yaw)
+        s = space.nearest(start, (space.lat_free & near_yaw[:, None, None]).ravel(), radii=(1, 2))
         if s is None:   # the formation's footprint does not fit the seen space where it stands (it grazes a
             v0 = VisionProvider()   # wall it is passing): vision-v0's path for its lateral centre, this once
             anchors = v0.propose(view)
