@@ -5,7 +5,7 @@
 Rows: S21 (narrow gate) and S33 (pivot), each at the start and at a pose further on; columns: vision-v0 and
 vision-v1. Each panel: the two agents' fused map (white: seen free, grey: unknown, black: ray hits), the
 true walls outlined in red (drawn here for the reader; no provider reads them), the plan's anchors inside
-the seen map with the formation's footprint at each (blue), the straight guess beyond it (dashed), and the
+the seen map with the formation's footprint at each (blue), the guess beyond it (dashed; v1: the frontier's geodesic), and the
 object's pose (green). Views come from the 2-D ray caster (cognition/raycast2d.py), as in the tests.
 """
 from __future__ import annotations
