@@ -203,10 +203,16 @@ class FormationChecker:
         self._walls.distance(self._point, data, fcl.defaultDistanceCallback)
         return max(0.0, float(data.result.min_distance))
 
-    def segment_clearance(self, a, b) -> float:
+    def segment_clearance(self, a, b, from_clear: bool = False) -> float:
         """The smallest :meth:`clearance` [m] over the motion from pose ``a`` to pose ``b``, sampled as
-        :meth:`segment_free` samples it (0.0: it touches a wall)."""
-        return min(self.clearance(p) for p in interpolate(a, b, self.sweep_step, self.sweep_yaw))
+        :meth:`segment_free` samples it (0.0: it touches a wall). ``from_clear``: only from the first sample
+        clear of every wall on (a motion that starts in contact is judged by whether it touches again once
+        clear); inf when no sample is clear."""
+        c = [self.clearance(p) for p in interpolate(a, b, self.sweep_step, self.sweep_yaw)]
+        if from_clear:
+            first = next((i for i, x in enumerate(c) if x > 0.0), None)
+            c = [] if first is None else c[first:]
+        return min(c, default=math.inf)
 
     def path_free(self, poses) -> bool:
         """True when every consecutive pair of ``poses`` (n, 3) is :meth:`segment_free`."""

@@ -5,7 +5,7 @@ task does, with the scenario's geometry, so a planning failure can be told from 
 
 | key                    | what                                                                                     |
 |------------------------|------------------------------------------------------------------------------------------|
-| anchor_clearance_m     | the smallest clearance [m] of the whole formation (object + both agents' discs) from the true walls, swept along every anchor segment the object was sent along (from the anchor before the one it heads for, or the pose it was planned from, to that anchor); 0.0: a segment touches or crosses a wall |
+| anchor_clearance_m     | the smallest clearance [m] of the whole formation (object + both agents' discs) from the true walls, swept along every anchor segment the object was sent along (from the anchor before the one it heads for, or the pose it was planned from, to that anchor; a segment from a pose where the formation already touched a wall counts from where it is clear of them: the contact is the control's, not the plan's); 0.0: a segment touches or crosses a wall |
 | anchor_crossed_wall    | ``anchor_clearance_m`` is 0.0: the object was sent along a segment through a wall          |
 | planning_failure       | the episode failed and ``anchor_crossed_wall``: a planning failure, not (only) a control one |
 | anchor_length_ratio    | the length of the anchor segments the object completed (on success, the rest of the last plan too) ÷ the length of the oracle's path from the episode's start [m/m]; None where the oracle finds none |
@@ -61,7 +61,9 @@ class AnchorAudit:
         self._seg = np.hypot(*np.diff(poses[:, :2], axis=0).T)
         self.replans = max(self.replans, layer.n_replans - 1)
         self.disagreement = max(self.disagreement, float(getattr(layer, "last_disagreement_m", 0.0)))
-        self.clearance = min(self.clearance, self.chk.segment_clearance(poses[i], poses[i + 1]))
+        # a plan's first segment starts where the object was when it was planned: if the formation touched a
+        # wall there (a partner pushed it against one), the plan is judged from where that segment is clear
+        self.clearance = min(self.clearance, self.chk.segment_clearance(poses[i], poses[i + 1], from_clear=i == 0))
         self.current = (key[0], i)
 
     def _oracle_length(self) -> float | None:

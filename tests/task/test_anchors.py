@@ -65,3 +65,26 @@ def test_disagreement_of_two_proposals():
     b = a + [0.0, 0.3, 0.0]
     assert abs(disagreement([a, b], start) - 0.3) < 0.01      # resampled by arc length from the start
     assert disagreement([a, b], start) == disagreement([b, a], start)
+
+
+def test_a_plan_made_against_a_wall_is_judged_from_where_it_is_clear():
+    """The formation already touches S21's lower wall when the plan is made (a partner pushed it there): a
+    first segment that backs away is not a crossing; a later segment back into the wall is."""
+    chk = FormationChecker(S21.walls, Formation.from_scenario(S21), arena=S21.arena)
+    touching = (2.0, 0.0, 0.0)
+    assert chk.clearance(touching) == 0.0
+    assert chk.segment_clearance(touching, (0.5, 0.0, 0.0)) == 0.0
+    assert chk.segment_clearance(touching, (0.5, 0.0, 0.0), from_clear=True) > 0.0
+    assert chk.segment_clearance(touching, (2.05, 0.0, 0.0), from_clear=True) == float("inf")   # never clear
+    audit = AnchorAudit()
+    audit.reset(S21, (0.0, 0.0, 0.0))
+    layer = _Layer(touching, [(0.5, 0.0, 0.0), (0.0, 0.0, 0.0)])
+    audit.follow(layer)
+    assert not audit.result(success=False, failure="collision")["planning_failure"]
+    layer = _Layer(touching, [(0.5, 0.0, 0.0), (2.0, 0.0, 0.0)])
+    layer.n_replans = 2
+    for i in range(2):
+        layer.index = i
+        audit.follow(layer)
+    r = audit.result(success=False, failure="collision")
+    assert r["anchor_crossed_wall"] and r["planning_failure"]
