@@ -65,6 +65,25 @@ def answer(prompt: str) -> list[str]:
     return out
 
 
+def completion(content: str, model: str = "standin-straight-line") -> bytes:
+    """A chat-completions response body whose one choice's message is ``content``."""
+    return json.dumps({"id": "standin", "object": "chat.completion", "model": model,
+                       "choices": [{"index": 0, "message": {"role": "assistant", "content": content},
+                                    "finish_reason": "stop"}]}).encode()
+
+
+def send(handler: BaseHTTPRequestHandler, payload: bytes, status: int = 200) -> None:
+    """Answer ``handler``'s request with the JSON ``payload`` (a client that left is not an error)."""
+    handler.send_response(status)
+    handler.send_header("Content-Type", "application/json")
+    handler.send_header("Content-Length", str(len(payload)))
+    handler.end_headers()
+    try:
+        handler.wfile.write(payload)
+    except BrokenPipeError:
+        pass
+
+
 class _Handler(BaseHTTPRequestHandler):
     def log_message(self, *args):
         pass
@@ -78,18 +97,7 @@ class _Handler(BaseHTTPRequestHandler):
             self.send_response(400)
             self.end_headers()
             return
-        content = json.dumps({"cells": answer(text)})
-        payload = json.dumps({"id": "standin", "object": "chat.completion", "model": "standin-straight-line",
-                              "choices": [{"index": 0, "message": {"role": "assistant", "content": content},
-                                           "finish_reason": "stop"}]}).encode()
-        self.send_response(200)
-        self.send_header("Content-Type", "application/json")
-        self.send_header("Content-Length", str(len(payload)))
-        self.end_headers()
-        try:
-            self.wfile.write(payload)
-        except BrokenPipeError:
-            pass
+        send(self, completion(json.dumps({"cells": answer(text)})))
 
 
 def start(host: str = "127.0.0.1", port: int = 0) -> tuple[ThreadingHTTPServer, str]:

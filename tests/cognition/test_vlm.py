@@ -41,18 +41,8 @@ class _Handler(BaseHTTPRequestHandler):
         elif mode == "notjson":
             payload = b"<html>not json</html>"
         else:
-            content = 'Sure. {"cells": ["E3", "E2", "E1"]}'
-            payload = json.dumps({"id": "x", "object": "chat.completion",
-                                  "choices": [{"index": 0, "message": {"role": "assistant", "content": content},
-                                               "finish_reason": "stop"}]}).encode()
-        self.send_response(200)
-        self.send_header("Content-Type", "application/json")
-        self.send_header("Content-Length", str(len(payload)))
-        self.end_headers()
-        try:
-            self.wfile.write(payload)
-        except BrokenPipeError:
-            pass
+            payload = standin_server.completion('Sure. {"cells": ["E3", "E2", "E1"]}', model="x")
+        standin_server.send(self, payload)
 
 
 @pytest.fixture(scope="module")
