@@ -6,6 +6,7 @@ import hrc_bench
 from hrc_bench import plugins
 
 PROVIDERS = plugins.names("anchor_providers")
+FALLBACK = {"vlm": "vision", "vlm-v1": "vision-v1"}
 
 
 def _check_provider_through_env(provider, sid):
@@ -19,7 +20,7 @@ def _check_provider_through_env(provider, sid):
         obs, rew, _, _, info = env.step({"g1": np.zeros(11, np.float32)})
         assert np.all(np.isfinite(obs["g1"])) and np.isfinite(rew["g1"])
         src = info["g1"]["cognition"]["sources"]
-        expected = "vision" if provider == "vlm" else provider
+        expected = FALLBACK.get(provider, provider)   # no endpoint: a vlm provider's fallback made them
         assert set(src.values()) == {expected}, src
     finally:
         env.close()
@@ -28,7 +29,7 @@ def _check_provider_through_env(provider, sid):
 @pytest.mark.parametrize("provider", PROVIDERS)
 @pytest.mark.parametrize("sid", ["HRC-S13-v0", "HRC-S33-v0"])
 def test_provider_selected_by_the_env_option(provider, sid, monkeypatch):
-    monkeypatch.delenv("HRC_VLM_URL", raising=False)  # no endpoint: the vlm provider must fall back to vision
+    monkeypatch.delenv("HRC_VLM_URL", raising=False)  # no endpoint: the vlm providers must fall back
     _check_provider_through_env(provider, sid)
 
 
