@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hrc_bench.evaluation import stats
+from hrc_bench.task.anchors import AUDIT_VERSION
 
 HEAD = ["Split", "Agent", "Anchors", "Scenarios", "Paired episodes", "SR (partner-resampling 95 %)",
         "oracle SR, same episodes", "by category: SR / oracle SR", "ΔSR vs oracle (pp, partner-bootstrap 95 %)",
@@ -26,7 +27,10 @@ NOTE = ("Each row pairs an agent's record with other anchors with the same agent
         "resamples partners, then their episodes; Holm's adjustment runs over the rows of this table. Planning "
         "failures: failed episodes whose anchor path crossed a true wall (judged by the engine, never shown to "
         "the provider). Fallback proposals: the agents' proposals (two per plan) that the provider's fallback "
-        "made (vlm answered by vision, vision-v1 by vision-v0); `--` for records made before these were recorded. The "
+        "made (vlm answered by vision, vision-v1 and vision-v2 by vision-v0); `--` for records made before these were "
+        "recorded. \"(audit 1)\": labelled by the audit's first rule, which also counted leaving the arena (no body "
+        "stands there) and a first sample clear of a contact by under 0.05 mm as crossings (task/anchors.py "
+        "AUDIT_VERSION); the episodes' outcomes do not depend on it. The "
         "`vlm` rows ran against a local stand-in server, not a vision-language model (docs/COGNITION.md).")
 
 
@@ -45,6 +49,7 @@ class TrackRow:
     planning_failures: int | None
     fallbacks: tuple[int, int] | None
     clearance: float | None
+    audit: int                       #: the anchor audit's rule that labelled the planning failures (AUDIT_VERSION)
     p_holm: float = float("nan")
 
 
@@ -74,7 +79,7 @@ def _row(split: str, agent: str, rec: dict, oracle: dict, categories: dict[str, 
                     float(np.mean(o)), cats, stats.paired_delta_ci(a, o, partners), stats.mcnemar_exact(a, o),
                     sum(bool(e["planning_failure"]) for e in eps) if all(e.get("planning_failure") is not None for e in eps)
                     else None, fb,
-                    float(np.median(clear)) if clear else None)
+                    float(np.median(clear)) if clear else None, int(rec["package"].get("anchor_audit", 1)))
 
 
 def cognition_track(recs: list[dict], groups, seed_order, order) -> dict:
@@ -123,6 +128,7 @@ def cells(rows: list[TrackRow], esc) -> list[list[str]]:
                     esc(" · ".join(f"{c} {_pct(a)} / {_pct(o)}" for c, a, o in r.categories)),
                     f"{100 * r.delta[0]:+.1f} [{100 * r.delta[1]:+.1f}, {100 * r.delta[2]:+.1f}]",
                     str(r.mc.b), str(r.mc.c), _p(r.mc.p), _p(r.p_holm),
-                    "--" if r.planning_failures is None else str(r.planning_failures), fb,
+                    "--" if r.planning_failures is None
+                    else str(r.planning_failures) + ("" if r.audit == AUDIT_VERSION else f" (audit {r.audit})"), fb,
                     "--" if r.clearance is None else f"{r.clearance:.2f}"])
     return out

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from hrc_bench.errors import ResultFileError
 from hrc_bench.evaluation.behaviour import PROTOCOL_VERSION, cpu_model, installed_behaviour_digest  # noqa: F401 (re-exported)
+from hrc_bench.task.anchors import AUDIT_VERSION
 from hrc_bench.versions import SIMULATION_STACK  # noqa: F401 (re-exported: what records' versions must agree on)
 
 SCHEMA_PATH = Path(__file__).with_name("schema.json")
@@ -184,7 +185,8 @@ def build_record(cfg, manifest, episodes: list[dict], agent: dict, git: tuple[st
         "split": cfg.split,
         "package": {"name": "hrc-bench", "version": package_version(), "git_commit": commit, "git_dirty": dirty,
                     "engine_digest": installed_engine_digest(), "behaviour_digest": installed_behaviour_digest(),
-                    "protocol": getattr(cfg, "protocol", None) or PROTOCOL_VERSION, "cpu": cpu_model()},
+                    "protocol": getattr(cfg, "protocol", None) or PROTOCOL_VERSION, "cpu": cpu_model(),
+                    "anchor_audit": AUDIT_VERSION},
         "versions": {k: str(v) for k, v in versions.items()},
         "config": cfg.to_dict(),
         "manifest": {"digest": manifest_digest(manifest), "per_scenario": per_scenario_digest,

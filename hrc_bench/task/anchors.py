@@ -3,6 +3,12 @@
 The providers never see what is computed here (the non-privileged ones plan from the agents' maps); the
 task does, with the scenario's geometry, so a planning failure can be told from a control failure.
 
+"The true walls" are the scenario's wall bodies (``ScenarioSpec.walls``), what the object can collide with.
+The arena (``ScenarioSpec.arena``) is not among them: it bounds the oracle's search, but the floor goes on
+and nothing stands at its edge, so a plan that leaves it crosses no wall. (Until this was fixed, leaving the
+arena counted: S21's first vision-v1 plans, which round the upper wall's unseen top a few centimetres past
+the arena's edge, were labelled planning failures; docs/COGNITION.md.)
+
 | key                    | what                                                                                     |
 |------------------------|------------------------------------------------------------------------------------------|
 | anchor_clearance_m     | the smallest clearance [m] of the whole formation (object + both agents' discs) from the true walls, swept along every anchor segment the object was sent along (from the anchor before the one it heads for, or the pose it was planned from, to that anchor; a segment from a pose where the formation already touched a wall counts from where it is clear of them: the contact is the control's, not the plan's); 0.0: a segment touches or crosses a wall |
@@ -11,7 +17,7 @@ task does, with the scenario's geometry, so a planning failure can be told from 
 | anchor_length_ratio    | the length of the anchor segments the object completed (on success, the rest of the last plan too) ÷ the length of the oracle's path from the episode's start [m/m]; None where the oracle finds none |
 | anchor_disagreement_m  | the largest disagreement of the two agents' proposals before consensus over the episode's plans [m] (cognition/consensus.py ``disagreement``) |
 | replans                | plans made after the reset's                                                             |
-| anchor_fallbacks       | the agents' proposals (two per plan) that a provider's fallback made: ``vlm`` answered by ``vision``, ``vision-v1`` by ``vision`` (``CognitionLayer.n_fallbacks``) |
+| anchor_fallbacks       | the agents' proposals (two per plan) that a provider's fallback made: ``vlm`` answered by ``vision``, ``vision-v1`` or ``vision-v2`` by ``vision`` (``CognitionLayer.n_fallbacks``) |
 """
 from __future__ import annotations
 
@@ -20,6 +26,11 @@ import math
 import numpy as np
 
 from hrc_bench.cognition.footprint import Formation, FormationChecker
+
+#: The audit's rule, written into every record (``package.anchor_audit``; absent: 1). 1: the arena's edge
+#: counted as a wall, and the clearance was rounded to 0.1 mm before it was judged. 2: the wall bodies only,
+#: judged before rounding (module docstring). The planning-failure label depends on it; the episodes do not.
+AUDIT_VERSION = 2
 
 
 class AnchorAudit:
@@ -35,9 +46,9 @@ class AnchorAudit:
 
     def reset(self, spec, start) -> None:
         """A new episode of ``spec`` from the object's planar ``start`` pose (3,)."""
-        key = (spec.id, spec.walls, spec.arena)
-        if key not in self._checkers:
-            self._checkers[key] = FormationChecker(spec.walls, Formation.from_scenario(spec), arena=spec.arena)
+        key = (spec.id, spec.walls)
+        if key not in self._checkers:   # the wall bodies only: the arena is the oracle's search bound, no body
+            self._checkers[key] = FormationChecker(spec.walls, Formation.from_scenario(spec))
         self.spec, self.chk = spec, self._checkers[key]
         self.start = np.asarray(start, float)
         self.seen: set = set()
@@ -83,8 +94,10 @@ class AnchorAudit:
         """The episode's anchor metrics (module docstring); ``success`` adds the last segment reached."""
         done = self.done_m + (float(self._seg[self.current[1]:].sum()) if success and self.current else 0.0)
         oracle = self._oracle_length()
-        clear = None if math.isinf(self.clearance) else round(float(self.clearance), 4)
-        crossed = clear is not None and clear <= 0.0
+        # judged before rounding: FormationChecker.clearance is exactly 0.0 only where the formation touches;
+        # a first segment leaving a contact is first clear by micrometres, which 4 decimals made a "crossing"
+        crossed = not math.isinf(self.clearance) and self.clearance <= 0.0
+        clear = None if math.isinf(self.clearance) else round(float(self.clearance), 6)
         return {"anchor_clearance_m": clear, "anchor_crossed_wall": crossed,
                 "planning_failure": bool(failure is not None and crossed),
                 "anchor_length_ratio": round(done / oracle, 4) if oracle else None,

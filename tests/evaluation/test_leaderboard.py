@@ -498,3 +498,7 @@ def test_cognition_track_pairs_each_provider_with_the_same_agents_oracle_episode
     assert float(p_holm) >= float(p)
     s = rows["straight"]
     assert s[3:5] == ["S21", "20"] and s[9:11] == ["0", "10"] and s[13:] == ["--", "--", "--"]
+    del vis["package"]["anchor_audit"]        # a record labelled by the audit's first rule says so
+    write(tmp_path, "vision.json", vis)
+    rows = {r[2]: r for r in _rows(_section(leaderboard.render(tmp_path).readme.read_text(), "Cognition track"))}
+    assert rows["vision-v1"][13] == "2 (audit 1)"

@@ -88,3 +88,39 @@ def test_a_plan_made_against_a_wall_is_judged_from_where_it_is_clear():
         audit.follow(layer)
     r = audit.result(success=False, failure="collision")
     assert r["anchor_crossed_wall"] and r["planning_failure"]
+
+
+def test_leaving_the_arena_crosses_no_wall():
+    """S21's upper wall reaches the arena's top edge (y = 3): a plan past that edge, clear of the wall bodies,
+    is no crossing (nothing stands there; the floor goes on), while the same plan into the wall is one."""
+    start = (0.0, 2.6, 0.0)
+    assert FormationChecker(S21.walls, Formation.from_scenario(S21), arena=S21.arena).clearance(
+        (0.5, 3.1, 0.0)) == 0.0                                    # past the edge: the oracle's bound
+    audit = AnchorAudit()
+    audit.reset(S21, start)
+    layer = _Layer(start, [(0.5, 3.1, 0.0), (1.2, 3.1, 0.0)])
+    for i in range(2):
+        layer.index = i
+        audit.follow(layer)
+    r = audit.result(success=False, failure="timeout")
+    assert not r["anchor_crossed_wall"] and not r["planning_failure"] and r["anchor_clearance_m"] > 0.2
+    layer = _Layer(start, [(0.5, 3.1, 0.0), (2.5, 3.1, 0.0)])   # on into the upper wall's top end
+    layer.n_replans = 2
+    for i in range(2):
+        layer.index = i
+        audit.follow(layer)
+    assert audit.result(success=False, failure="collision")["planning_failure"]
+
+
+def test_backing_out_of_a_contact_is_no_crossing_however_close_its_first_clear_sample():
+    """A plan made while the human's disc touches S21's lower wall (x = 1.5 is contact) backs away: its first
+    sample clear of the wall is 19 µm clear, which is no touch (the record shows the clearance to µm)."""
+    chk = FormationChecker(S21.walls, Formation.from_scenario(S21))
+    touching = (1.5 + chk.sweep_step - 2e-5, 0.0, 0.0)
+    assert chk.clearance(touching) == 0.0
+    assert 0.0 < chk.segment_clearance(touching, (0.5, 0.0, 0.0), from_clear=True) < 5e-5
+    audit = AnchorAudit()
+    audit.reset(S21, (0.0, 0.0, 0.0))
+    audit.follow(_Layer(touching, [(0.5, 0.0, 0.0), (0.0, 0.0, 0.0)]))
+    r = audit.result(success=False, failure="collision")
+    assert not r["anchor_crossed_wall"] and not r["planning_failure"] and 0.0 < r["anchor_clearance_m"] < 5e-5
