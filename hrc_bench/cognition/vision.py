@@ -300,6 +300,8 @@ class FootprintVisionConfig(LatticeConfig):
     frontier_w_clear: float = 2.0  #: the frontier's way to the goal: cost of passing near a seen obstacle (:func:`_frontier`)
     geodesic_guess: bool = True   #: beyond the frontier, follow the frontier's geodesic to the goal (else the straight line)
     clear_from: str = "hits"    #: the clearance penalty and comfort are measured from "hits" (ray hits only) or "blocked" (all not seen free)
+    start_clear_m: float | None = None  #: the start state: the nearest whose motion from the object's pose keeps this from the ray hits (:func:`_start_state`; None: the nearest, unchecked)
+    near_free_m: float = 0.0    #: where the footprint does not fit the seen space where it stands: unseen space within this of the formation (its footprint grown by it) counts as free, ray hits stay walls, and the plan is searched again before v0's is taken (0: v0's at once)
 
 
 _PLAN_CACHE: "collections.OrderedDict[tuple, tuple]" = collections.OrderedDict()
@@ -339,7 +341,7 @@ class FootprintVisionProvider:
         self.last_reached_goal = False
         self.last_frontier_index = 0
         self.last_plan_ms = 0.0
-        self.last_source = "vision-v1"
+        self.last_source = self.source
         self.last_target: int | None = None
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
@@ -359,7 +361,7 @@ class FootprintVisionProvider:
         start = np.array([o.x, o.y, o.yaw], float)
         key = (hashlib.sha1(np.packbits(fz.free).tobytes() + np.packbits(fz.occ).tobytes()).hexdigest(), fz.origin,
                spec.id, spec.goal,
-               tuple(np.round(start, 9)), repr(cfg),
+               tuple(np.round(start, 9)), repr(cfg), self.source,
                None if targets is None else np.round(np.asarray(targets, float), 9).tobytes())
         if key in _PLAN_CACHE:
             _PLAN_CACHE.move_to_end(key)
@@ -378,7 +380,7 @@ class FootprintVisionProvider:
         step = lattice_step(cfg)
         rows, cols = np.nonzero(fz.free)
         if not len(rows):   # nothing seen free: head for the goal
-            return _finish(start[None, :2], start[2], spec.goal, spec, cfg.spacing)[0], False, 0, "vision-v1", None
+            return _finish(start[None, :2], start[2], spec.goal, spec, cfg.spacing)[0], False, 0, self.source, None
         # crop to the seen space, padded by the formation's reach, on the lattice's pixel grid
         pad = int(math.ceil((form.radius + 0.3) / cfg.raster_res / step)) * step
         r0, c0 = (rows.min() - pad) // step * step, (cols.min() - pad) // step * step
@@ -387,18 +389,25 @@ class FootprintVisionProvider:
         win = np.zeros((r1 - r0, c1 - c0), bool)
         rs, cs = slice(max(r0, 0), min(r1, H)), slice(max(c0, 0), min(c1, W))
         win[rs.start - r0:rs.stop - r0, cs.start - c0:cs.stop - c0] = fz.free[rs, cs]
-        hits = None
-        if cfg.clear_from == "hits":
-            hits = np.zeros_like(win, np.uint8)
-            hits[rs.start - r0:rs.stop - r0, cs.start - c0:cs.stop - c0] = fz.occ[rs, cs]
-        elif cfg.clear_from != "blocked":
+        occ = np.zeros_like(win, np.uint8)
+        occ[rs.start - r0:rs.stop - r0, cs.start - c0:cs.stop - c0] = fz.occ[rs, cs]
+        if cfg.clear_from not in ("hits", "blocked"):
             raise ValueError(f"unknown clear_from {cfg.clear_from!r}; valid: 'hits', 'blocked'")
+        hits = occ if cfg.clear_from == "hits" else None
         origin = (fz.origin[0] + c0 * fz.res, fz.origin[1] + r0 * fz.res)
         space = LatticeSpace((~win).astype(np.uint8), origin, form, cfg, clear_obst=hits)
         # the start state: a free one near the object, headed as it is (within 1.5 bins): a state of another
         # heading is another pose, and the step to it would turn the formation unchecked
         near_yaw = np.abs(wrap(space.yaws - start[2])) <= 1.5 * (2 * math.pi / cfg.n_yaw)
-        s = space.nearest(start, (space.lat_free & near_yaw[:, None, None]).ravel(), radii=(1, 2))
+        s = _start_state(space, start, (space.lat_free & near_yaw[:, None, None]).ravel(), cfg.start_clear_m)
+        if s is None and cfg.near_free_m > 0:   # the seen band round the formation is too thin for the
+            # footprint (a partner pushed it beside a wall): what nobody saw near it counts as free, hits not
+            yy, xx = np.mgrid[0:win.shape[0], 0:win.shape[1]]
+            pts = np.column_stack([origin[0] + xx.ravel() * fz.res, origin[1] + yy.ravel() * fz.res])
+            band = form.inflated(cfg.near_free_m).contains(start, pts).reshape(win.shape)
+            win = win | (band & (occ == 0))
+            space = LatticeSpace((~win).astype(np.uint8), origin, form, cfg, clear_obst=hits)
+            s = _start_state(space, start, (space.lat_free & near_yaw[:, None, None]).ravel(), cfg.start_clear_m)
         if s is None:   # the formation's footprint does not fit the seen space where it stands (it grazes a
             v0 = VisionProvider()   # wall it is passing): vision-v0's path for its lateral centre, this once
             anchors = v0.propose(view)
@@ -431,7 +440,7 @@ class FootprintVisionProvider:
         path = space.shortcut(path, cfg.comfort)
         known = densify(path, cfg.spacing, YAW_WEIGHT)
         if reached:
-            return known, True, len(known), "vision-v1", None
+            return known, True, len(known), self.source, None
         g = spec.goal
         if way is None or not cfg.geodesic_guess:
             way = np.array([[g.x, g.y]])
@@ -443,4 +452,50 @@ class FootprintVisionProvider:
         if spec.goal_yaw_tol is not None:
             yaws[-1] = g.yaw
         rest = densify(np.vstack([path[-1], np.column_stack([way, yaws])]), cfg.spacing, YAW_WEIGHT)
-        return np.vstack([known, rest]), False, len(known), "vision-v1", None if chosen is None else chosen[0]
+        return np.vstack([known, rest]), False, len(known), self.source, None if chosen is None else chosen[0]
+
+
+def _start_state(space: LatticeSpace, start: np.ndarray, ok: np.ndarray, need_m: float | None, tries: int = 32):
+    """The lattice state a plan starts from, among ``ok`` (n,) bool within 2 lattice steps of ``start``
+    (x, y, yaw): the nearest, unchecked, where ``need_m`` is None (vision-v1). Else the nearest of the
+    ``tries`` nearest whose straight motion from ``start`` keeps ``need_m`` [m] from every ray hit on the
+    raster (the step onto the lattice is otherwise the one motion nothing checks: a turn of up to 1.5 heading
+    bins, which swings a 2 m formation's ends by ~0.4 m), else the one of them that keeps the most, else the
+    nearest. None where no state is ``ok``."""
+    first = s = space.nearest(start, ok, radii=(1, 2))
+    if need_m is None:
+        return s
+    ok = ok.copy()
+    best, best_c = first, -1.0
+    for _ in range(tries):
+        if s is None:
+            break
+        c = space.raster_clearance(start, space.node_pose(s))
+        if c >= need_m:
+            return s
+        if c > best_c:
+            best, best_c = s, c
+        ok[s] = False
+        s = space.nearest(start, ok, radii=(1, 2))
+    return best
+
+
+#: vision-v2's settings beside vision-v1's (each measured in docs/COGNITION.md)
+V2_SETTINGS = dict(start_clear_m=0.05, near_free_m=0.4)
+
+
+def vision_v2(config: FootprintVisionConfig | None = None, **kwargs) -> FootprintVisionProvider:
+    """``vision-v2``: :class:`FootprintVisionProvider` with :data:`V2_SETTINGS`, two changes where a partner
+    has pushed or turned the formation off its plan beside a wall:
+
+    - the step from the object's pose onto the lattice keeps 0.05 m from the ray hits where it can
+      (:func:`_start_state`): v1 took the nearest state within 1.5 heading bins unchecked, and turning back the drifter's yaw lead there swept the
+      formation's end into the wall (S22 episode 35, S23 episode 49 of test-id);
+    - where the seen band round the formation is too thin for its footprint, unseen space within 0.4 m of the
+      formation (its footprint grown by 0.4 m) counts as free while every ray hit stays a wall, and the footprint is planned through
+      that, instead of taking vision-v0's plan, which ignores the footprint (six drifter episodes on S22, S31).
+
+    ``kwargs`` override single settings; ``config`` replaces them all."""
+    p = FootprintVisionProvider(config or FootprintVisionConfig(**{**V2_SETTINGS, **kwargs}))
+    p.id = p.source = p.last_source = "vision-v2"
+    return p

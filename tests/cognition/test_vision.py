@@ -5,7 +5,11 @@ import pytest
 
 from hrc_bench.cognition.footprint import Formation, FormationChecker
 from hrc_bench.cognition.raycast2d import make_views
-from hrc_bench.cognition.vision import FootprintVisionConfig, FootprintVisionProvider, VisionProvider
+import math
+
+from hrc_bench.cognition.lattice import LatticeSpace
+from hrc_bench.cognition.vision import (FootprintVisionConfig, FootprintVisionProvider, VisionProvider,
+                                        _start_state, vision_v2)
 
 from hrc_bench import plugins
 
@@ -119,3 +123,59 @@ def test_v1_guess_beyond_the_seen_map_goes_round_the_seen_walls():
     half = Formation.from_scenario(spec).box[1] / 2
     assert 0.1 + half < ys[True] < 1.1, ys
     assert ys[False] < 0.1, ys
+
+
+# --- vision-v2: the footprint kept where a partner pushed the formation beside a wall ----------------------
+
+
+@pytest.mark.parametrize("sid", SCENARIOS)
+def test_v2_is_registered_and_plans_as_v1_from_an_open_start(sid):
+    """vision-v2 changes only what happens off the plan beside a wall: from each scenario's start its plan is
+    vision-v1's, and it reports itself as the plan's source."""
+    spec = spec_of(sid)
+    views = make_views(spec)
+    v2 = plugins.load("anchor_providers", "vision-v2")()
+    assert v2.id == v2.source == "vision-v2"
+    np.testing.assert_array_equal(v2.propose(views["g1"]), FootprintVisionProvider().propose(views["g1"]))
+    assert v2.last_source == "vision-v2"
+
+
+@pytest.mark.parametrize("sid,pose,v1_crosses", [("HRC-S22-v0", (1.47, 0.72, 0.37), True),
+                                                 ("HRC-S23-v0", (1.92, 0.53, -0.07), True),
+                                                 ("HRC-S31-v0", (3.3, 0.23, -0.17), False)])
+def test_v2_plans_the_footprint_where_v1_fell_back_to_v0(sid, pose, v1_crosses):
+    """Poses a drifter pushed the formation to on test-id (docs/COGNITION.md): the seen band round it is too
+    thin for the footprint, so v1 took vision-v0's plan, which ignores the footprint and runs the formation
+    into a wall (on S31 only later, beyond its known part); v2 plans the footprint through the unseen space near it (ray hits kept) and its known
+    anchors clear the true walls, which it never reads."""
+    spec = spec_of(sid)
+    views = make_views(spec, pose)
+    chk = FormationChecker(spec.walls, Formation.from_scenario(spec))
+    v1, v2 = FootprintVisionProvider(), vision_v2()
+    a1, a2 = v1.propose(views["g1"]), v2.propose(views["g1"])
+    assert v1.last_source == "vision" and v2.last_source == "vision-v2"
+    k1 = np.vstack([pose, a1[:v1.last_frontier_index]])
+    assert (min(chk.segment_clearance(k1[i], k1[i + 1], from_clear=i == 0) for i in range(len(k1) - 1)) <= 0.0) \
+        == v1_crosses
+    k2 = np.vstack([pose, a2[:v2.last_frontier_index]])
+    assert len(k2) >= 3
+    assert min(chk.segment_clearance(k2[i], k2[i + 1], from_clear=i == 0) for i in range(len(k2) - 1)) > 0.0
+    assert np.hypot(a2[-1, 0] - spec.goal.x, a2[-1, 1] - spec.goal.y) < 1e-9
+
+
+def test_v2_steps_onto_the_lattice_without_sweeping_into_a_seen_wall():
+    """A wall 0.5 m beside the object, which the drifter has turned by −0.15 rad: the nearest lattice state
+    (v1's, unchecked) turns it back to 0 rad and sweeps its end into the wall on the raster; v2's state is
+    another of the same heading bins whose step keeps clear."""
+    spec = spec_of("HRC-S23-v0")
+    cfg = FootprintVisionConfig()
+    blocked = np.zeros((80, 120), np.uint8)        # 6 m x 4 m from (-3, -2), a wall face at y = 0.5 m
+    blocked[[0, -1], :] = blocked[:, [0, -1]] = 1
+    blocked[int(round(2.5 / cfg.raster_res)):, :] = 1
+    space = LatticeSpace(blocked, (-3.0, -2.0), Formation.from_scenario(spec), cfg, clear_obst=blocked)
+    start = np.array([0.02, -0.03, -0.15])
+    turn = np.abs(np.remainder(space.yaws - start[2] + np.pi, 2 * np.pi) - np.pi)
+    ok = (space.lat_free & (turn <= 1.5 * 2 * math.pi / cfg.n_yaw)[:, None, None]).ravel()
+    nearest, checked = _start_state(space, start, ok, None), _start_state(space, start, ok, 0.05)
+    assert space.raster_clearance(start, space.node_pose(nearest)) < 0.0
+    assert space.raster_clearance(start, space.node_pose(checked)) > 0.0 and ok[checked]
