@@ -489,8 +489,10 @@ def vision_v2(config: FootprintVisionConfig | None = None, **kwargs) -> Footprin
     has pushed or turned the formation off its plan beside a wall:
 
     - the step from the object's pose onto the lattice keeps 0.05 m from the ray hits where it can
-      (:func:`_start_state`): v1 took the nearest state within 1.5 heading bins unchecked, and turning back the drifter's yaw lead there swept the
-      formation's end into the wall (S22 episode 35, S23 episode 49 of test-id);
+      (:func:`_start_state`): v1 takes the nearest state within 1.5 heading bins, and nothing checks that
+      step, a turn that can swing a 2 m formation's ends by ~0.4 m. (A precaution: the two test-id episodes
+      where v1's first segments were labelled crossings, S22 episode 35 and S23 episode 49, were the audit's
+      rounding, task/anchors.py, not this step.)
     - where the seen band round the formation is too thin for its footprint, unseen space within 0.4 m of the
       formation (its footprint grown by 0.4 m) counts as free while every ray hit stays a wall, and the footprint is planned through
       that, instead of taking vision-v0's plan, which ignores the footprint (six drifter episodes on S22, S31).
