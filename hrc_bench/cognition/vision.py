@@ -493,9 +493,10 @@ def vision_v2(config: FootprintVisionConfig | None = None, **kwargs) -> Footprin
       step, a turn that can swing a 2 m formation's ends by ~0.4 m. (A precaution: the two test-id episodes
       where v1's first segments were labelled crossings, S22 episode 35 and S23 episode 49, were the audit's
       rounding, task/anchors.py, not this step.)
-    - where the seen band round the formation is too thin for its footprint, unseen space within 0.4 m of the
-      formation (its footprint grown by 0.4 m) counts as free while every ray hit stays a wall, and the footprint is planned through
-      that, instead of taking vision-v0's plan, which ignores the footprint (six drifter episodes on S22, S31).
+    - where the seen band round the formation is too thin for its footprint, unseen space within 0.4 m of
+      the formation (its footprint grown by 0.4 m) counts as free while every ray hit stays a wall, and the
+      footprint is planned through that, instead of taking vision-v0's plan, which ignores the footprint (six
+      drifter episodes on S22 and S31 of test-id, where v0's plans ran the formation into a wall).
 
     ``kwargs`` override single settings; ``config`` replaces them all."""
     p = FootprintVisionProvider(config or FootprintVisionConfig(**{**V2_SETTINGS, **kwargs}))
