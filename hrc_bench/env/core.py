@@ -14,18 +14,17 @@ import numpy as np
 from hrc_bench.cognition.replan import CognitionLayer
 from hrc_bench.control import command as C
 from hrc_bench.env.config import EnvConfig
+from hrc_bench.env import readout
 from hrc_bench.env.lifecycle import Lifecycle
 from hrc_bench.env.sensing import Sensing
 from hrc_bench.env.timing import timed
-from hrc_bench.geometry import path_left, path_offset
 from hrc_bench.humans.base import PartnerContext, make_partner
 from hrc_bench.humans.side import HumanSide
 from hrc_bench.scenario import load_scenario
 from hrc_bench.task import action as A, observation as O
 from hrc_bench.task.nominal import nominal_command
-from hrc_bench.task.team import grasp_axis, internal_force
+from hrc_bench.task.team import grasp_axis
 from hrc_bench.task.transport import TransportTask
-from hrc_bench.world.camera import third_person
 from hrc_bench.world.world import AGENTS, StepReadings, World
 
 
@@ -38,7 +37,10 @@ class HRCCore:
     starts an episode; ``step()`` before it raises ``ResetNeededError``, after it ended ``EpisodeOverError``;
     after ``close()`` every call but ``close()`` raises ``EnvClosedError``); ``spec`` (the ScenarioSpec; a
     replacement takes effect at the next ``reset()``), ``cfg`` (EnvConfig) and ``timers`` (None, or a
-    ``Timers`` that ``step()`` reports its sections' wall time to, env/timing.py).
+    ``Timers`` that ``step()`` reports its sections' wall time to, env/timing.py). What the last reset/step
+    left, for env/readout.py (the privileged state, applied actions, poses, global state, frame, description):
+    ``obs`` ({agent: (210,) float32}), ``snapshot`` (env/sensing.py), ``readings`` (world/world.py
+    ``StepReadings``) and ``applied`` (the step's actions, readout.applied_actions; None after a reset).
     """
 
     def __init__(self, scenario_id: str, human: str = "follower", human_params: dict | None = None,
@@ -50,7 +52,8 @@ class HRCCore:
         self.world = World(self.spec, self.cfg, gui=gui)
         self.sensing, self.task = Sensing(self.world), TransportTask(self.cfg)
         self.life, self.timers, self._fresh = Lifecycle(scenario_id, self.task), timers, True
-        self._applied: dict | None = None
+        self.applied: dict | None = None
+        self.obs = self.snapshot = self.readings = None
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict[str, np.ndarray], dict]:
         """Start an episode; returns ``({agent: (210,) float32}, info)``. options: ``start_perturbation``
@@ -66,17 +69,17 @@ class HRCCore:
             self.world.place(spec, start)
         with timed(self.timers, "reset_settle"):
             self.world.settle(self.cfg.settle_s)  # the nominal posture at zero velocity, so contacts settle
-        self._readings, self._applied = StepReadings.none(), None
+        self.readings, self.applied = StepReadings.none(), None
         self.sensing.reset()
         self.partner.reset(spec, np.random.default_rng(self.rng.integers(2 ** 63)))
         obj = self.world.obj.state()
-        snap = self._snap = self.sensing.read(spec, obj)
+        snap = self.snapshot = self.sensing.read(spec, obj)
         self.cognition.reset(spec, np.random.default_rng(self.rng.integers(2 ** 63)), snap.views)
         self.task.reset(spec, self.cognition.path, obj)
         self.task.follow_anchors(self.cognition)
-        self._obs = self._observe(snap)
+        self.obs = self._observe(snap)
         self.life.start()
-        return self._obs, self.task.info(self.cognition, obj, snap.states["g1"])
+        return self.obs, self.task.info(self.cognition, obj, snap.states["g1"])
 
     def step(self, actions: dict[str, np.ndarray], human_yield: float | None = None,
              human_grip: bool | None = None):
@@ -104,13 +107,13 @@ class HRCCore:
         acts.setdefault("g1", np.zeros(C.DIM))
         self._keep(acts)
         world.command({a: A.to_command(u_base[a], acts[a], self.cfg.action) for a in AGENTS})
-        r = self._readings = world.advance(self.timers)
+        r = self.readings = world.advance(self.timers)
         task.record(r, world.dt_policy)
         obj = world.obj.state()
         if r.blew_up or not world.finite(obj):
             return self._physics_failure()
         with timed(self.timers, "sensing"):
-            snap = self._snap = self.sensing.read(task.spec, obj)
+            snap = self.snapshot = self.sensing.read(task.spec, obj)
         task.sample_team(snap.states["g1"], snap.states["human"], obj, r.hand_force["human"])
         rew, terms, terminated, truncated = task.judge(obj, snap.states["g1"], r.wall_force, self.cognition.path,
                                                         world.body("human").holds)
@@ -120,8 +123,8 @@ class HRCCore:
             task.replanned(self.cognition.path, obj.pos[:2])
         task.follow_anchors(self.cognition)
         with timed(self.timers, "sensing"):
-            self._obs = self._observe(snap)
-        return self._obs, rew, terminated, truncated, task.info(self.cognition, obj, snap.states["g1"],
+            self.obs = self._observe(snap)
+        return self.obs, rew, terminated, truncated, task.info(self.cognition, obj, snap.states["g1"],
                                                                 r.hand_force["human"], terms, replanned)
 
     def set_task(self, scenario_id: str, human: str, human_params: dict | None = None,
@@ -144,113 +147,35 @@ class HRCCore:
     def nominal(self, agent: str, obj=None) -> np.ndarray:
         """u_base (11,) of ``agent``: the nominal controller (task/nominal.py) at the object's state ``obj``
         (default: now) and the agent's state of the last reset/step."""
-        return nominal_command(self._snap.states[agent], obj or self.world.obj.state(),
+        return nominal_command(self.snapshot.states[agent], obj or self.world.obj.state(),
                                getattr(self.task.spec, agent), self.world.body(agent).nominal_posture(),
                                self.cognition.path, self.cognition.path_yaw, self.cfg.nominal)
 
     def _partner_action(self, u_base: np.ndarray) -> np.ndarray:
-        f = self._readings.hand_force
+        f = self.readings.hand_force
         ctx = PartnerContext(self.task.t, self.world.dt_policy, u_base, np.asarray(self.cfg.action.scale),
-                             f["human"].copy(), self._snap.states["human"].yaw,
-                             self._squeeze(grasp_axis(self.task.spec, self._snap.obj.yaw)))
-        return self.human.act(self._obs["human"], ctx, self.world.body("human"))
-
-    def _squeeze(self, axis: np.ndarray) -> float:
-        """The internal force [N] of the last policy period's hand forces along grasp ``axis`` (task/team.py)."""
-        f = self._readings.hand_force
-        return internal_force(f["g1"], f["human"], axis)
+                             f["human"].copy(), self.snapshot.states["human"].yaw,
+                             readout.squeeze(self, grasp_axis(self.task.spec, self.snapshot.obj.yaw)))
+        return self.human.act(self.obs["human"], ctx, self.world.body("human"))
 
     def _keep(self, acts: dict) -> None:
-        """Keep this step's inputs for :meth:`applied_actions` (a missing action as zeros)."""
-        self._applied = {**{a: np.array(acts.get(a, np.zeros(C.DIM)), dtype=np.float64) for a in AGENTS},
-                         "human_yield": float(self.world.body("human").yield_gain), "human_grip": self.human.grip}
+        """Keep this step's inputs for ``readout.applied_actions`` (a missing action as zeros)."""
+        self.applied = {**{a: np.array(acts.get(a, np.zeros(C.DIM)), dtype=np.float64) for a in AGENTS},
+                        "human_yield": float(self.world.body("human").yield_gain), "human_grip": self.human.grip}
 
     def _observe(self, snap) -> dict[str, np.ndarray]:
         anchors = self.cognition.next_anchors(snap.obj.pose2d, O.N_ANCHORS)[:, :2]
-        return self.sensing.observe(self.task.spec, snap, anchors, self._readings.wall_force["object"])
+        return self.sensing.observe(self.task.spec, snap, anchors, self.readings.wall_force["object"])
 
     def _physics_failure(self):
         self.task.fail_physics()
-        self._obs = {a: np.zeros(O.DIM, np.float32) for a in AGENTS}
-        return self._obs, 0.0, True, False, self.task.info(self.cognition, None, None)
+        self.obs = {a: np.zeros(O.DIM, np.float32) for a in AGENTS}
+        return self.obs, 0.0, True, False, self.task.info(self.cognition, None, None)
 
-    # ------------------------------------------------------------------ accessors
     def last_observation(self, agent: str) -> np.ndarray:
         """``agent``'s (210,) float32 observation of the last reset/step (zeros after a physics failure)."""
         self.life.require_reset("last_observation()")
-        return self._obs[agent]
-
-    def privileged_state(self) -> dict | None:
-        """What a reference row may read before its next action and no contestant gets (never part of an
-        observation), or None after a physics failure. Pure: reading it changes nothing.
-
-        ``t`` [s]; ``g1_nominal`` (11,): the G1's u_base the next step applies (physical units,
-        control/command.py); ``partner_intent``: the partner model's ``intent(t)`` (humans/base.py; it drives
-        the human unless a learner does) or None; ``path_error`` (2,) [m]: from the object's CoM to its closest
-        point on the anchor path, and ``path_tangent`` (2,): the path's unit direction there, both in the G1's
-        heading frame (x along its heading, y to its left); ``object_kind``: the scenario object's kind
-        ("cart" is pushed on its wheels, the others are carried); ``internal_force`` [N]: how hard the two
-        pushed (> 0) or pulled (< 0) against each other through the object over the last policy period
-        (task/team.py ``internal_force``, what a partner's ``tolerance_n`` is judged on; 0 after reset) and
-        ``grasp_axis`` (2,): the unit line from the G1's grasp to the human's it lies along, G1 heading frame;
-        ``path_left_m``: the anchor path's length from the object's closest point on it to its end [m], and
-        ``time_left_s``: the scenario's time limit minus ``t`` [s]; ``partner_velocity_ahead`` (2,) [m/s]:
-        the planar velocity the partner model's next act adds to its plan's (humans/base.py
-        ``velocity_ahead``: a noisy partner's noise), in the G1's heading frame, or None."""
-        self.life.require_reset("privileged_state()")
-        obj = self.world.obj.state()
-        if not self.world.finite(obj):
-            return None
-        intent, t = getattr(self.partner, "intent", None), self.task.t
-        error, tangent = path_offset(self.cognition.path, obj.pos[:2])
-        R = O.heading_rotation(self._snap.states["g1"].yaw)
-        axis = grasp_axis(self.task.spec, obj.yaw)
-        ahead = getattr(self.partner, "velocity_ahead", None)
-        ahead = ahead() if ahead else None
-        if ahead is not None:      # the partner's heading frame → world → the G1's heading frame
-            ahead = R @ O.heading_rotation(self._snap.states["human"].yaw).T @ np.asarray(ahead, float)[:2]
-        return {"t": t, "g1_nominal": self.nominal("g1", obj), "partner_intent": intent(t) if intent else None,
-                "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": self.task.spec.object.kind,
-                "internal_force": self._squeeze(axis), "grasp_axis": R @ axis,
-                "path_left_m": path_left(self.cognition.path, obj.pos[:2]), "time_left_s": self.spec.time_limit - t,
-                "partner_velocity_ahead": ahead}
-
-    def applied_actions(self) -> dict:
-        """What the last step applied: ``{"g1": (11,), "human": (11,)}`` float64 actions (the partner model's
-        output for a human left to it, a = 0 for a G1 left to the nominal controller), ``"human_yield"``
-        (the human body's yield gain that step) and ``"human_grip"`` (None, or the let-go / grip asked that
-        step); fed back through ``step(actions, human_yield, human_grip)``, they play
-        the step again (a replay, evaluation/replay.py). None before the first step of an episode."""
-        self.life.require_reset("applied_actions()")
-        if self._applied is None:
-            return None
-        return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in self._applied.items()}
-
-    def poses(self) -> dict[str, tuple[float, ...]]:
-        """Base poses now: ``{"object" | "g1" | "human": (x, y, z [m], qx, qy, qz, qw)}``, world frame, PyBullet's
-        floats unrounded (a replay compares them bit for bit)."""
-        self.life.require_reset("poses()")
-        return self.world.poses()
-
-    def state(self) -> np.ndarray:
-        """Global state (420,) float32 for centralised critics: the G1's then the human's last observation."""
-        self.life.require_reset("state()")
-        return np.concatenate([self._obs["g1"], self._obs["human"]])
-
-    def render_rgb(self) -> np.ndarray:
-        """(H, W, 3) uint8 third-person frame (world/camera.py), ``cfg.render_size``."""
-        self.life.require_open("render()")
-        return third_person(self.world, self.cfg.render_size)
-
-    def describe(self) -> dict:
-        """What this env is: scenario, partner, anchor provider, resolved config, package versions."""
-        from hrc_bench.versions import ENV_DISTRIBUTIONS, installed
-        self.life.require_open("describe()")
-        return {"scenario_id": self.scenario_id, "scenario": self.spec.to_dict(),
-                "partner": {"id": self.partner_id, "model": self.partner_name, "version": self.partner.id,
-                            "params": self.partner.params},
-                "anchors": self.anchor_provider, "config": self.cfg.to_dict(),
-                "versions": installed(ENV_DISTRIBUTIONS)}
+        return self.obs[agent]
 
     def close(self) -> None:
         if self.life.close():

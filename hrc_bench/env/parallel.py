@@ -7,6 +7,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from hrc_bench.env import readout
 from hrc_bench.env.core import AGENTS, HRCCore
 from hrc_bench.errors import UnknownNameError
 from hrc_bench.task.action import validate_actions
@@ -78,28 +79,28 @@ class HRCParallelEnv(ParallelEnv):
     def render(self):
         self.core.life.require_open("render()")
         if self.render_mode == "rgb_array":
-            return self.core.render_rgb()
+            return readout.render_rgb(self.core)
         return None
 
     def describe(self) -> dict:
-        return self.core.describe()
+        return readout.describe(self.core)
 
     def close(self):
         self.core.close()
 
     def applied_actions(self) -> dict | None:
-        """Both agents' actions the last step applied, the partner model's included (``HRCCore.applied_actions``)."""
-        return self.core.applied_actions()
+        """Both agents' actions the last step applied, the partner model's included (env/readout.py ``applied_actions``)."""
+        return readout.applied_actions(self.core)
 
     def privileged_state(self) -> dict | None:
-        """What a reference row may read before its next action (``HRCCore.privileged_state``): the G1's
+        """What a reference row may read before its next action (env/readout.py ``privileged_state``): the G1's
         nominal command and the partner's intent. Never part of an observation."""
-        return self.core.privileged_state()
+        return readout.privileged_state(self.core)
 
     def poses(self) -> dict:
-        """Base poses of the object, the G1 and the human now, exact floats (``HRCCore.poses``)."""
-        return self.core.poses()
+        """Base poses of the object, the G1 and the human now, exact floats (env/readout.py ``poses``)."""
+        return readout.poses(self.core)
 
     def state(self) -> np.ndarray:
         """Global state for centralised critics: both agents' current observations, g1 then human."""
-        return self.core.state()
+        return readout.state(self.core)

@@ -153,7 +153,7 @@ class PartnerModel(Protocol):
     # Optional: ``intent(t: float) -> float | None``: the share of the nominal velocity (u_base's v_x, v_y, ω)
     # it means to walk at over the policy period starting at ``t`` [s] (its next act()), or None when that
     # depends on what it will feel (a follower). Privileged: only a reference row reads it
-    # (``HRCCore.privileged_state``), never a contestant's observation.
+    # (env/readout.py ``privileged_state``), never a contestant's observation.
     # Optional: ``velocity_ahead() -> np.ndarray | None``: the (3,) [v_x, v_y, ω] [m/s, rad/s] its next act()
     # adds to the plan's command beyond ``intent``, in its own heading frame (a noisy partner's velocity noise,
     # drawn from a copy of its rng), or None. Privileged, like ``intent``; reading it changes nothing.

@@ -2,6 +2,7 @@
 timing changes nothing the env does."""
 import numpy as np
 
+from hrc_bench.env import readout
 from hrc_bench.env.core import HRCCore
 from hrc_bench.env.timing import RESET_SECTIONS, SECTIONS, StepTimers
 
@@ -26,7 +27,7 @@ def test_a_step_reports_each_section_and_behaves_the_same():
             core.reset(seed=1)
         seconds, calls = timed.timers.take()
         assert all(calls[k] == 1 and seconds[k] > 0 for k in RESET_SECTIONS)
-        assert np.array_equal(timed.state(), plain.state()) and out_t[1] == out_p[1]
+        assert np.array_equal(readout.state(timed), readout.state(plain)) and out_t[1] == out_p[1]
     finally:
         timed.close()
         plain.close()

@@ -110,7 +110,7 @@ def test_every_model_drives_the_human_in_the_env(name):
     env.reset(seed=3)
     _, _, _, _, info = env.step({"g1": np.zeros(11, np.float32)})
     assert info["g1"]["t"] == 0.5
-    assert env.core.describe()["partner"]["model"] == name
+    assert env.describe()["partner"]["model"] == name
     env.close()
 
 
