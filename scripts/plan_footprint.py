@@ -2,8 +2,8 @@
 
     python scripts/plan_footprint.py            # → docs/img/vision_plans_S21_S33.png
 
-Rows: S21 (narrow gate) and S33 (pivot), each at the start and at a pose further on; columns: vision-v0 and
-vision-v1. Each panel: the two agents' fused map (white: seen free, grey: unknown, black: ray hits), the
+Rows: S21 (narrow gate) and S33 (pivot), each at the start and at a pose further on, and S22 at a pose a
+drifter pushed the formation to on test-id; columns: vision-v0, vision-v1 and vision-v2. Each panel: the two agents' fused map (white: seen free, grey: unknown, black: ray hits), the
 true walls outlined in red (drawn here for the reader; no provider reads them), the plan's anchors inside
 the seen map with the formation's footprint at each (blue), the guess beyond it (dashed; v1: the frontier's geodesic), and the
 object's pose (green). Views come from the 2-D ray caster (cognition/raycast2d.py), as in the tests.
@@ -23,14 +23,14 @@ from hrc_bench import plugins  # noqa: E402
 from hrc_bench.cognition.footprint import Formation, FormationChecker, wall_corners  # noqa: E402
 from hrc_bench.cognition.raycast2d import make_views  # noqa: E402
 from hrc_bench.cognition.vision import (FootprintVisionConfig, FootprintVisionProvider, VisionConfig,  # noqa: E402
-                                        VisionProvider, fuse)
+                                        VisionProvider, fuse, vision_v2)
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = [("HRC-S21-v0", None), ("HRC-S21-v0", (1.6, 0.6, 0.0)),
-         ("HRC-S33-v0", None), ("HRC-S33-v0", (2.0, 0.0, 0.4))]
+         ("HRC-S33-v0", None), ("HRC-S33-v0", (2.0, 0.0, 0.4)), ("HRC-S22-v0", (1.47, 0.72, 0.37))]
+V1_MAPS = VisionConfig(egomap=FootprintVisionConfig().egomap, res=0.05, dilate_px=0)
 PROVIDERS = [("vision-v0", VisionProvider, VisionConfig()),
-             ("vision-v1", FootprintVisionProvider, VisionConfig(egomap=FootprintVisionConfig().egomap, res=0.05,
-                                                                   dilate_px=0))]
+             ("vision-v1", FootprintVisionProvider, V1_MAPS), ("vision-v2", vision_v2, V1_MAPS)]
 
 
 def panel(ax, sid, pose, name, cls, fcfg):
@@ -62,20 +62,21 @@ def panel(ax, sid, pose, name, cls, fcfg):
     ax.plot(full[known:, 0], full[known:, 1], "--", color=(0.1, 0.2, 0.9), lw=0.8)
     c = form.box_corners(pose)
     ax.fill(c[:, 0], c[:, 1], fc=(0.1, 0.7, 0.2, 0.5), ec="green", lw=0.8)
-    chk = FormationChecker(spec.walls, form, arena=spec.arena)
-    free = chk.path_free(full[: known + 1])
+    chk = FormationChecker(spec.walls, form)   # the wall bodies, judged as the anchor audit judges (task/anchors.py)
+    seen = full[: known + 1]
+    free = all(chk.segment_clearance(seen[i], seen[i + 1], from_clear=i == 0) > 0 for i in range(len(seen) - 1))
     x0, x1, y0, y1 = spec.arena
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
-    fell_back = " (v0's plan: no room at the pose)" if getattr(prov, "last_source", name) == "vision" and name != "vision-v0" else ""
+    fell_back = " (v0's plan)" if getattr(prov, "last_source", name) == "vision" and name != "vision-v0" else ""
     ax.set_title(f"{sid[4:7]} {name}{fell_back}: {known} of {len(a)} anchors seen; "
                  f"{'clear of' if free else 'CROSSES'} the true walls", fontsize=7)
     ax.tick_params(labelsize=6)
 
 
 def main(out: str = "docs/img/vision_plans_S21_S33.png") -> Path:
-    fig, axes = plt.subplots(len(CASES), len(PROVIDERS), figsize=(9, 2.6 * len(CASES)))
+    fig, axes = plt.subplots(len(CASES), len(PROVIDERS), figsize=(4.5 * len(PROVIDERS), 2.6 * len(CASES)))
     for i, (sid, pose) in enumerate(CASES):
         for j, (name, cls, fcfg) in enumerate(PROVIDERS):
             panel(axes[i, j], sid, pose, name, cls, fcfg)
