@@ -21,9 +21,11 @@ def test_ray_backend_matches_local_and_marks_errors(local_ray, tmp_path):
 
 def test_ray_worker_that_dies_or_hangs_is_replaced(local_ray, tmp_path):
     # the dying agent's limit is generous so that Ray noticing the death is what ends its episodes, even on
-    # a loaded machine (on 2 busy cores that took more than 8 s once); the stubborn one hangs, so its limit acts
+    # a loaded machine (on 2 busy cores that took more than 8 s once); the stubborn one hangs for 60 s, so its
+    # limit acts, and it is well above a healthy episode on the replacement actor (8 s was not, once, with an
+    # evaluation of 2 workers beside the test suite: every episode of the run was killed)
     for agent, fragment, limit in (("DyingAgent", "ray worker failed", 120.0),
-                                   ("StubbornAgent", "ray worker killed", 8.0)):
+                                   ("StubbornAgent", "ray worker killed", 20.0)):
         res = evaluate(EvalConfig(agent=f"_eval_fakes:{agent}", scenarios="S11", episodes=4, workers=1,
                                   backend="ray", act_timeout_s=0.5, episode_timeout_s=limit, out=str(tmp_path / agent)),
                        env_factory=FakeEnvFactory(), partners=PARTNERS, progress=False)
