@@ -228,19 +228,29 @@ class LatticeSpace:
             out.append(int(pred[out[-1]]))
         return out
 
-    def raster_clearance(self, a, b) -> float:
-        """Smallest C-space clearance [m] on the raster along the motion a → b (−1 where it collides)."""
+    def _motion_cells(self, a, b):
+        """(bins, rows, cols) of the raster cells of the poses along the motion a → b; None if one is off it."""
         p = interpolate(a, b, self.res, math.radians(3.0))
         px = np.round(self.to_px(p[:, :2])).astype(int)
         nb = self.free.shape[0]
         bins = np.round((p[:, 2] % (2 * math.pi)) / (2 * math.pi / nb)).astype(int) % nb
         H, W = self.free.shape[1:]
         if (px[:, 0] < 0).any() or (px[:, 1] < 0).any() or (px[:, 0] >= W).any() or (px[:, 1] >= H).any():
+            return None
+        return bins, px[:, 1], px[:, 0]
+
+    def free_along(self, a, b) -> np.ndarray | None:
+        """(n,) bool: whether each pose along the motion a → b (``interpolate`` at the raster's resolution and
+        3°) is free on the raster; None where one is off it."""
+        cells = self._motion_cells(a, b)
+        return None if cells is None else self.free[cells].astype(bool)
+
+    def raster_clearance(self, a, b) -> float:
+        """Smallest C-space clearance [m] on the raster along the motion a → b (−1 where it collides)."""
+        cells = self._motion_cells(a, b)
+        if cells is None or not self.free[cells].all():
             return -1.0
-        free = self.free[bins, px[:, 1], px[:, 0]]
-        if not free.all():
-            return -1.0
-        return float(self.clear[bins, px[:, 1], px[:, 0]].min())
+        return float(self.clear[cells].min())
 
     def shortcut(self, path: np.ndarray, comfort: float, segment_free=None) -> np.ndarray:
         """Greedy shortcut of ``path`` (n, 3): from each kept pose jump to the farthest later one whose straight

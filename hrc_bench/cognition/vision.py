@@ -301,6 +301,8 @@ class FootprintVisionConfig(LatticeConfig):
     geodesic_guess: bool = True   #: beyond the frontier, follow the frontier's geodesic to the goal (else the straight line)
     clear_from: str = "hits"    #: the clearance penalty and comfort are measured from "hits" (ray hits only) or "blocked" (all not seen free)
     start_clear_m: float | None = None  #: the start state: the nearest whose motion from the object's pose keeps this from the ray hits (:func:`_start_state`; None: the nearest, unchecked)
+    remember_hits: bool = False  #: the ray hits of the episode's earlier plans stay walls (walls do not move; a thin wall seen end-on can fall between two rays of a later view): :meth:`FootprintVisionProvider.propose`
+    escape_radii: tuple = ()    #: where no start state fits, not even with ``near_free_m``: look this many lattice steps round the pose for one of its heading that the formation reaches by backing out of contact (:func:`_escape_state`) before vision-v0's plan is taken (empty: v0's at once)
     near_free_m: float = 0.0    #: where the footprint does not fit the seen space where it stands: unseen space within this of the formation (its footprint grown by it) counts as free, ray hits stay walls, and the plan is searched again before v0's is taken (0: v0's at once)
 
 
@@ -346,6 +348,7 @@ class FootprintVisionProvider:
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         self.last_reached_goal, self.last_frontier_index = False, 0
+        self._seen_hits = np.zeros((0, 2), np.int64)   # remembered hits: world cells of egomap.res (remember_hits)
 
     def propose(self, view: AgentView, targets: np.ndarray | None = None) -> np.ndarray:
         """Anchors (K, 3) for ``view`` (class docstring). ``targets`` (n, 2) world points [m], optional: where
@@ -358,6 +361,8 @@ class FootprintVisionProvider:
         spec, o = view.scenario, view.object_pose
         fz = fuse([view, view.partner], VisionConfig(egomap=cfg.egomap, fuse_m=cfg.fuse_m, res=cfg.egomap.res,
                                                      dilate_px=0))
+        if cfg.remember_hits:
+            self._seen_hits = _remember(getattr(self, "_seen_hits", np.zeros((0, 2), np.int64)), fz)
         start = np.array([o.x, o.y, o.yaw], float)
         key = (hashlib.sha1(np.packbits(fz.free).tobytes() + np.packbits(fz.occ).tobytes()).hexdigest(), fz.origin,
                spec.id, spec.goal,
@@ -408,6 +413,8 @@ class FootprintVisionProvider:
             win = win | (band & (occ == 0))
             space = LatticeSpace((~win).astype(np.uint8), origin, form, cfg, clear_obst=hits)
             s = _start_state(space, start, (space.lat_free & near_yaw[:, None, None]).ravel(), cfg.start_clear_m)
+        if s is None and cfg.escape_radii:   # still none: back out of contact onto the lattice
+            s = _escape_state(space, start, (space.lat_free & near_yaw[:, None, None]).ravel(), cfg.escape_radii)
         if s is None:   # the formation's footprint does not fit the seen space where it stands (it grazes a
             v0 = VisionProvider()   # wall it is passing): vision-v0's path for its lateral centre, this once
             anchors = v0.propose(view)
@@ -480,6 +487,39 @@ def _start_state(space: LatticeSpace, start: np.ndarray, ok: np.ndarray, need_m:
     return best
 
 
+def _remember(seen: np.ndarray, fz: Fused) -> np.ndarray:
+    """``seen`` (m, 2) int world cells (x, y in units of ``fz.res``) of the hits remembered so far, joined with
+    ``fz``'s ray hits; ``fz`` gets all of them as hits (occupied, not free), each in the pixel nearest to its
+    cell. Returns the joined cells."""
+    rows, cols = np.nonzero(fz.occ)
+    now = np.round(fz.to_world(np.column_stack([cols, rows])) / fz.res).astype(np.int64)
+    seen = np.unique(np.vstack([seen, now]), axis=0) if len(now) else seen
+    px = np.round(fz.to_px(seen * fz.res)).astype(int) if len(seen) else np.zeros((0, 2), int)
+    H, W = fz.occ.shape
+    px = px[(px[:, 0] >= 0) & (px[:, 1] >= 0) & (px[:, 0] < W) & (px[:, 1] < H)]
+    fz.occ[px[:, 1], px[:, 0]] = 1
+    fz.free[px[:, 1], px[:, 0]] = False
+    return seen
+
+
+def _escape_state(space: LatticeSpace, start: np.ndarray, ok: np.ndarray, radii: tuple, tries: int = 32):
+    """Where the formation's footprint at ``start`` (x, y, yaw) is not in the seen free space (a partner
+    pushed it against a wall): the nearest state among ``ok`` (n,) bool within ``radii`` lattice steps whose
+    straight motion from ``start`` leaves the blocked space once and for all — blocked, then free, never
+    blocked again — so the step backs out of the contact instead of sweeping on through the wall. None if
+    none of the ``tries`` nearest does."""
+    ok = ok.copy()
+    for _ in range(tries):
+        s = space.nearest(start, ok, radii=radii)
+        if s is None:
+            return None
+        free = space.free_along(start, space.node_pose(s))
+        if free is not None and free[-1] and not (~free[np.argmax(free):]).any():
+            return s
+        ok[s] = False
+    return None
+
+
 #: vision-v2's settings beside vision-v1's (each measured in docs/COGNITION.md)
 V2_SETTINGS = dict(start_clear_m=0.05, near_free_m=0.4)
 
@@ -501,4 +541,28 @@ def vision_v2(config: FootprintVisionConfig | None = None, **kwargs) -> Footprin
     ``kwargs`` override single settings; ``config`` replaces them all."""
     p = FootprintVisionProvider(config or FootprintVisionConfig(**{**V2_SETTINGS, **kwargs}))
     p.id = p.source = p.last_source = "vision-v2"
+    return p
+
+
+#: vision-v3's settings beside vision-v2's (docs/COGNITION.md)
+V3_SETTINGS = dict(V2_SETTINGS, remember_hits=True, escape_radii=(3, 5))
+
+
+def vision_v3(config: FootprintVisionConfig | None = None, **kwargs) -> FootprintVisionProvider:
+    """``vision-v3``: vision-v2 (:func:`vision_v2`) with :data:`V3_SETTINGS`, two changes found where the
+    learned agent (ppo seed 2) let drifters take the formation where vision-v2 planned through walls:
+
+    - the ray hits of the episode's earlier plans stay walls (``remember_hits``). A view's 36 rays are 10°
+      apart, ~0.5 m at 3 m: a wall seen end-on can fall between two rays that both pass it, and the wedge
+      between them is then taken as seen free. On S21 (test-id episodes 42 and 52) the lower gate wall,
+      seen at the start, was free in the maps of the replan 8–11 s in, and the plan cut its end.
+    - where the formation stands against a wall and no start state fits, not even with vision-v2's band,
+      the plan starts from the nearest state of the object's heading within 3–5 lattice steps that the
+      formation reaches by backing out of the contact (``escape_radii``, :func:`_escape_state`) instead of
+      taking vision-v0's plan, whose turn in place swept the board through the wall (S22 episode 14, S23
+      episode 35).
+
+    ``kwargs`` override single settings; ``config`` replaces them all."""
+    p = FootprintVisionProvider(config or FootprintVisionConfig(**{**V3_SETTINGS, **kwargs}))
+    p.id = p.source = p.last_source = "vision-v3"
     return p

@@ -27,7 +27,7 @@ NOTE = ("Each row pairs an agent's record with other anchors with the same agent
         "resamples partners, then their episodes; Holm's adjustment runs over the rows of this table. Planning "
         "failures: failed episodes whose anchor path crossed a true wall (judged by the engine, never shown to "
         "the provider). Fallback proposals: the agents' proposals (two per plan) that the provider's fallback "
-        "made (vlm answered by vision, vision-v1 and vision-v2 by vision-v0); `--` for records made before these were "
+        "made (vlm answered by vision, vision-v1 to vision-v3 by vision-v0); `--` for records made before these were "
         "recorded. \"(audit 1)\": labelled by the audit's first rule, which also counted leaving the arena (no body "
         "stands there) and a first sample clear of a contact by under 0.05 mm as crossings (task/anchors.py "
         "AUDIT_VERSION); the episodes' outcomes do not depend on it. The "

@@ -9,7 +9,11 @@ import math
 
 from hrc_bench.cognition.lattice import LatticeSpace
 from hrc_bench.cognition.vision import (FootprintVisionConfig, FootprintVisionProvider, VisionProvider,
-                                        _start_state, vision_v2)
+                                        _start_state, vision_v2, vision_v3)
+from hrc_bench.cognition.base import AgentView
+from hrc_bench.scenario import Pose2D
+import json
+import pathlib
 
 from hrc_bench import plugins
 
@@ -179,3 +183,76 @@ def test_v2_steps_onto_the_lattice_without_sweeping_into_a_seen_wall():
     nearest, checked = _start_state(space, start, ok, None), _start_state(space, start, ok, 0.05)
     assert space.raster_clearance(start, space.node_pose(nearest)) < 0.0
     assert space.raster_clearance(start, space.node_pose(checked)) > 0.0 and ok[checked]
+
+
+# --- vision-v3: hits remembered, and backing out of a contact ----------------------------------------------
+
+DATA = pathlib.Path(__file__).parent / "data"
+
+
+def recorded_views(name):
+    """(spec, [g1 view with the human's as partner, ...]): the views both agents planned from at some plans
+    of a test-id episode (ppo seed 2 with vision-v2; the file says which), recorded from the env."""
+    d = json.loads((DATA / f"{name}.json").read_text())
+    spec = spec_of(d["scenario"])
+
+    def view(v):
+        own = None if v["ray_own"] is None else np.array(v["ray_own"], bool)
+        return AgentView(v["agent"], Pose2D(*v["pose"]), Pose2D(*v["object_pose"]), np.array(v["ray_angles"]),
+                         np.array(v["ray_dist"]), v["ray_max"], spec.goal, spec, ray_own=own)
+    return spec, [view(p["g1"]).with_partner(view(p["human"])) for p in d["views"]]
+
+
+def known_clearance(spec, view, anchors, n):
+    """Smallest clearance from the true walls of the formation's motion from the object's pose through the
+    first ``n`` anchors (the first segment judged from where it leaves a contact, as the anchor audit does)."""
+    chk = FormationChecker(spec.walls, Formation.from_scenario(spec))
+    o = view.object_pose
+    k = np.vstack([(o.x, o.y, o.yaw), anchors[:n]])
+    return min(chk.segment_clearance(k[i], k[i + 1], from_clear=i == 0) for i in range(len(k) - 1))
+
+
+@pytest.mark.parametrize("sid", SCENARIOS)
+def test_v3_is_registered_and_plans_as_v2_from_a_start(sid):
+    """With nothing remembered yet and the formation clear of the walls, vision-v3's plan is vision-v2's."""
+    spec = spec_of(sid)
+    views = make_views(spec)
+    v3 = plugins.load("anchor_providers", "vision-v3")()
+    assert v3.id == v3.source == "vision-v3"
+    v3.reset(spec, np.random.default_rng(0))
+    np.testing.assert_array_equal(v3.propose(views["g1"]), vision_v2().propose(views["g1"]))
+    assert v3.last_source == "vision-v3"
+
+
+def test_v3_keeps_a_wall_a_later_view_misses_between_two_rays():
+    """S21, test-id episode 42: at the start the agents see the lower gate wall; 8 s later, from up the
+    corridor, it stands end-on between two rays that both pass it, and the wedge between them reads free.
+    vision-v2's replan from those views cuts the wall's end; vision-v3, which saw the start, does not."""
+    spec, (at_start, later) = recorded_views("views_S21_42")
+    rng = np.random.default_rng(0)
+    v2, v3 = vision_v2(), vision_v3()
+    for p in (v2, v3):
+        p.reset(spec, rng)
+        p.propose(at_start)
+    a2, a3 = v2.propose(later), v3.propose(later)
+    assert known_clearance(spec, later, a2, v2.last_frontier_index) <= 0.0
+    assert v3.last_frontier_index >= 3 and known_clearance(spec, later, a3, v3.last_frontier_index) > 0.0
+    fresh = vision_v3()          # the memory is the episode's: after reset() the same views plan as v2's
+    fresh.reset(spec, rng)
+    np.testing.assert_array_equal(fresh.propose(later), a2)
+
+
+@pytest.mark.parametrize("name", ["views_S22_14", "views_S23_35"])
+def test_v3_backs_out_of_a_contact_where_v2_took_v0s_turn(name):
+    """A drifter has pushed the formation against a wall beside the goal (S22 episode 14, S23 episode 35 of
+    test-id): no start state fits, so vision-v2 took vision-v0's plan, whose turn in place sweeps the board
+    through the wall. vision-v3 plans its own from a state it backs out to, and that motion leaves the
+    contact and stays clear of the true walls."""
+    spec, (view,) = recorded_views(name)
+    v2, v3 = vision_v2(), vision_v3()
+    for p in (v2, v3):
+        p.reset(spec, np.random.default_rng(0))
+    a2, a3 = v2.propose(view), v3.propose(view)
+    assert v2.last_source == "vision" and known_clearance(spec, view, a2, 1) <= 0.0
+    assert v3.last_source == "vision-v3"
+    assert known_clearance(spec, view, a3, max(v3.last_frontier_index, 2)) > 0.0
