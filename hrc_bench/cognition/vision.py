@@ -345,6 +345,7 @@ class FootprintVisionProvider:
         self.last_plan_ms = 0.0
         self.last_source = self.source
         self.last_target: int | None = None
+        self._seen_hits = np.zeros((0, 2), np.int64)   # remembered hits: world cells of egomap.res (remember_hits)
 
     def reset(self, scenario: ScenarioSpec, rng: np.random.Generator) -> None:
         self.last_reached_goal, self.last_frontier_index = False, 0
@@ -362,7 +363,7 @@ class FootprintVisionProvider:
         fz = fuse([view, view.partner], VisionConfig(egomap=cfg.egomap, fuse_m=cfg.fuse_m, res=cfg.egomap.res,
                                                      dilate_px=0))
         if cfg.remember_hits:
-            self._seen_hits = _remember(getattr(self, "_seen_hits", np.zeros((0, 2), np.int64)), fz)
+            self._seen_hits = _remember(self._seen_hits, fz)
         start = np.array([o.x, o.y, o.yaw], float)
         key = (hashlib.sha1(np.packbits(fz.free).tobytes() + np.packbits(fz.occ).tobytes()).hexdigest(), fz.origin,
                spec.id, spec.goal,
@@ -462,6 +463,18 @@ class FootprintVisionProvider:
         return np.vstack([known, rest]), False, len(known), self.source, None if chosen is None else chosen[0]
 
 
+def _nearest_states(space: LatticeSpace, start: np.ndarray, ok: np.ndarray, radii: tuple, tries: int):
+    """The ``tries`` lattice states among ``ok`` (n,) bool nearest to ``start`` within ``radii`` lattice
+    steps, nearest first (``LatticeSpace.nearest``); fewer where fewer exist."""
+    ok = ok.copy()
+    for _ in range(tries):
+        s = space.nearest(start, ok, radii=radii)
+        if s is None:
+            return
+        yield s
+        ok[s] = False
+
+
 def _start_state(space: LatticeSpace, start: np.ndarray, ok: np.ndarray, need_m: float | None, tries: int = 32):
     """The lattice state a plan starts from, among ``ok`` (n,) bool within 2 lattice steps of ``start``
     (x, y, yaw): the nearest, unchecked, where ``need_m`` is None (vision-v1). Else the nearest of the
@@ -469,21 +482,15 @@ def _start_state(space: LatticeSpace, start: np.ndarray, ok: np.ndarray, need_m:
     raster (the step onto the lattice is otherwise the one motion nothing checks: a turn of up to 1.5 heading
     bins, which swings a 2 m formation's ends by ~0.4 m), else the one of them that keeps the most, else the
     nearest. None where no state is ``ok``."""
-    first = s = space.nearest(start, ok, radii=(1, 2))
     if need_m is None:
-        return s
-    ok = ok.copy()
-    best, best_c = first, -1.0
-    for _ in range(tries):
-        if s is None:
-            break
+        return space.nearest(start, ok, radii=(1, 2))
+    best, best_c = None, -1.0
+    for s in _nearest_states(space, start, ok, (1, 2), tries):
         c = space.raster_clearance(start, space.node_pose(s))
         if c >= need_m:
             return s
-        if c > best_c:
+        if best is None or c > best_c:
             best, best_c = s, c
-        ok[s] = False
-        s = space.nearest(start, ok, radii=(1, 2))
     return best
 
 
@@ -508,16 +515,19 @@ def _escape_state(space: LatticeSpace, start: np.ndarray, ok: np.ndarray, radii:
     straight motion from ``start`` leaves the blocked space once and for all — blocked, then free, never
     blocked again — so the step backs out of the contact instead of sweeping on through the wall. None if
     none of the ``tries`` nearest does."""
-    ok = ok.copy()
-    for _ in range(tries):
-        s = space.nearest(start, ok, radii=radii)
-        if s is None:
-            return None
+    for s in _nearest_states(space, start, ok, radii, tries):
         free = space.free_along(start, space.node_pose(s))
         if free is not None and free[-1] and not (~free[np.argmax(free):]).any():
             return s
-        ok[s] = False
     return None
+
+
+def _versioned(pid: str, settings: dict, config: FootprintVisionConfig | None, kwargs: dict):
+    """A :class:`FootprintVisionProvider` named ``pid`` with ``settings`` (``kwargs`` override single ones;
+    ``config`` replaces them all)."""
+    p = FootprintVisionProvider(config or FootprintVisionConfig(**{**settings, **kwargs}))
+    p.id = p.source = p.last_source = pid
+    return p
 
 
 #: vision-v2's settings beside vision-v1's (each measured in docs/COGNITION.md)
@@ -539,9 +549,7 @@ def vision_v2(config: FootprintVisionConfig | None = None, **kwargs) -> Footprin
       drifter episodes on S22 and S31 of test-id, where v0's plans ran the formation into a wall).
 
     ``kwargs`` override single settings; ``config`` replaces them all."""
-    p = FootprintVisionProvider(config or FootprintVisionConfig(**{**V2_SETTINGS, **kwargs}))
-    p.id = p.source = p.last_source = "vision-v2"
-    return p
+    return _versioned("vision-v2", V2_SETTINGS, config, kwargs)
 
 
 #: vision-v3's settings beside vision-v2's (docs/COGNITION.md)
@@ -563,6 +571,4 @@ def vision_v3(config: FootprintVisionConfig | None = None, **kwargs) -> Footprin
       episode 35).
 
     ``kwargs`` override single settings; ``config`` replaces them all."""
-    p = FootprintVisionProvider(config or FootprintVisionConfig(**{**V3_SETTINGS, **kwargs}))
-    p.id = p.source = p.last_source = "vision-v3"
-    return p
+    return _versioned("vision-v3", V3_SETTINGS, config, kwargs)
