@@ -1,7 +1,7 @@
 """The episode driver shared by both APIs: one scenario, both agents, one policy step at a time.
 
 One step, as data (ARCHITECTURE.md): the actions (already read by the action rule) → u = u_base + M·a
-(task/nominal.py, task/action.py; the partner model acts for a human left to it) → ``world`` ticks the
+(env/inputs.py over task/nominal.py and task/action.py; the partner model acts for a human left to it) → ``world`` ticks the
 physics (world/world.py) → ``sensing`` reads both agents (env/sensing.py) → ``task`` judges reward, success
 and failure once (task/transport.py) → ``cognition`` updates the anchors → observations and ``info``, built
 in one place (``TransportTask.info``) with the same keys on every step. The driver holds no physics,
@@ -14,16 +14,14 @@ import numpy as np
 from hrc_bench.cognition.replan import CognitionLayer
 from hrc_bench.control import command as C
 from hrc_bench.env.config import EnvConfig
-from hrc_bench.env import readout
+from hrc_bench.env import inputs
 from hrc_bench.env.lifecycle import Lifecycle
 from hrc_bench.env.sensing import Sensing
 from hrc_bench.env.timing import timed
-from hrc_bench.humans.base import PartnerContext, make_partner
+from hrc_bench.humans.base import make_partner
 from hrc_bench.humans.side import HumanSide
 from hrc_bench.scenario import load_scenario
-from hrc_bench.task import action as A, observation as O
-from hrc_bench.task.nominal import nominal_command
-from hrc_bench.task.team import grasp_axis
+from hrc_bench.task import observation as O
 from hrc_bench.task.transport import TransportTask
 from hrc_bench.world.world import AGENTS, StepReadings, World
 
@@ -38,21 +36,21 @@ class HRCCore:
     after ``close()`` every call but ``close()`` raises ``EnvClosedError``); ``spec`` (the ScenarioSpec; a
     replacement takes effect at the next ``reset()``), ``cfg`` (EnvConfig) and ``timers`` (None, or a
     ``Timers`` that ``step()`` reports its sections' wall time to, env/timing.py). What the last reset/step
-    left, for env/readout.py (the privileged state, applied actions, poses, global state, frame, description):
+    left, for env/inputs.py and env/readout.py (the privileged state, applied actions, poses, global state, frame, description):
     ``obs`` ({agent: (210,) float32}), ``snapshot`` (env/sensing.py), ``readings`` (world/world.py
-    ``StepReadings``) and ``applied`` (the step's actions, readout.applied_actions; None after a reset).
+    ``StepReadings``) and ``applied`` (the step's actions, inputs.keep; None after a reset).
     """
 
     def __init__(self, scenario_id: str, human: str = "follower", human_params: dict | None = None,
                  anchors: str = "oracle", config=None, gui: bool = False, partner_id: str | None = None,
                  timers=None):
         self.cfg, self.anchor_provider = EnvConfig.from_any(config), anchors
-        self._take_task(scenario_id, human, human_params, partner_id)
+        self.task, self.timers, self.applied = TransportTask(self.cfg), timers, None
+        self.life = Lifecycle(scenario_id, self.task)
+        self.set_task(scenario_id, human, human_params, partner_id)
         self.cognition = CognitionLayer.make(anchors, self.cfg.replan)
         self.world = World(self.spec, self.cfg, gui=gui)
-        self.sensing, self.task = Sensing(self.world), TransportTask(self.cfg)
-        self.life, self.timers, self._fresh = Lifecycle(scenario_id, self.task), timers, True
-        self.applied: dict | None = None
+        self.sensing, self._fresh = Sensing(self.world), True   # the first reset plays the world just built
         self.obs = self.snapshot = self.readings = None
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict[str, np.ndarray], dict]:
@@ -98,15 +96,9 @@ class HRCCore:
         self.human.override(acts, world.body("human"), human_yield, human_grip)
         obj = world.obj.state()
         if not world.finite(obj):
-            self._keep(acts)
+            inputs.keep(self, acts)
             return self._physics_failure()
-        u_base = {a: self.nominal(a, obj) for a in AGENTS}
-        if "human" not in acts:
-            with timed(self.timers, "partner"):
-                acts["human"] = self._partner_action(u_base["human"])
-        acts.setdefault("g1", np.zeros(C.DIM))
-        self._keep(acts)
-        world.command({a: A.to_command(u_base[a], acts[a], self.cfg.action) for a in AGENTS})
+        world.command(inputs.commands(self, acts, obj))
         r = self.readings = world.advance(self.timers)
         task.record(r, world.dt_policy)
         obj = world.obj.state()
@@ -135,33 +127,11 @@ class HRCCore:
         controller or env (~0.35–0.9 s). Config, anchors and agents stay. Until that reset no episode runs:
         ``step()`` raises ``ResetNeededError``."""
         self.life.require_open("set_task()")
-        self._take_task(scenario_id, human, human_params, partner_id)
-        self.life.name, self.life.started = scenario_id, False
-        self._fresh = False   # the next reset rebuilds the world, now of the new scenario
-
-    def _take_task(self, scenario_id: str, human: str, human_params: dict | None, partner_id: str | None) -> None:
         spec, partner = load_scenario(scenario_id), make_partner(human, human_params)   # both may raise: before any change
         self.spec, self.scenario_id, self.partner, self.human = spec, scenario_id, partner, HumanSide(partner)
         self.partner_name, self.partner_id = human, partner_id or f"{human}-default"
-
-    def nominal(self, agent: str, obj=None) -> np.ndarray:
-        """u_base (11,) of ``agent``: the nominal controller (task/nominal.py) at the object's state ``obj``
-        (default: now) and the agent's state of the last reset/step."""
-        return nominal_command(self.snapshot.states[agent], obj or self.world.obj.state(),
-                               getattr(self.task.spec, agent), self.world.body(agent).nominal_posture(),
-                               self.cognition.path, self.cognition.path_yaw, self.cfg.nominal)
-
-    def _partner_action(self, u_base: np.ndarray) -> np.ndarray:
-        f = self.readings.hand_force
-        ctx = PartnerContext(self.task.t, self.world.dt_policy, u_base, np.asarray(self.cfg.action.scale),
-                             f["human"].copy(), self.snapshot.states["human"].yaw,
-                             readout.squeeze(self, grasp_axis(self.task.spec, self.snapshot.obj.yaw)))
-        return self.human.act(self.obs["human"], ctx, self.world.body("human"))
-
-    def _keep(self, acts: dict) -> None:
-        """Keep this step's inputs for ``readout.applied_actions`` (a missing action as zeros)."""
-        self.applied = {**{a: np.array(acts.get(a, np.zeros(C.DIM)), dtype=np.float64) for a in AGENTS},
-                        "human_yield": float(self.world.body("human").yield_gain), "human_grip": self.human.grip}
+        self.life.name, self.life.started = scenario_id, False
+        self._fresh = False   # the next reset rebuilds the world, now of the new scenario
 
     def _observe(self, snap) -> dict[str, np.ndarray]:
         anchors = self.cognition.next_anchors(snap.obj.pose2d, O.N_ANCHORS)[:, :2]
@@ -171,11 +141,6 @@ class HRCCore:
         self.task.fail_physics()
         self.obs = {a: np.zeros(O.DIM, np.float32) for a in AGENTS}
         return self.obs, 0.0, True, False, self.task.info(self.cognition, None, None)
-
-    def last_observation(self, agent: str) -> np.ndarray:
-        """``agent``'s (210,) float32 observation of the last reset/step (zeros after a physics failure)."""
-        self.life.require_reset("last_observation()")
-        return self.obs[agent]
 
     def close(self) -> None:
         if self.life.close():

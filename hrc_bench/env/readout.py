@@ -9,16 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from hrc_bench.env import inputs
 from hrc_bench.geometry import path_left, path_offset
 from hrc_bench.task import observation as O
-from hrc_bench.task.team import grasp_axis, internal_force
+from hrc_bench.task.team import grasp_axis
 from hrc_bench.world.camera import third_person
-
-
-def squeeze(core, axis: np.ndarray) -> float:
-    """The internal force [N] of the last policy period's hand forces along grasp ``axis`` (task/team.py)."""
-    f = core.readings.hand_force
-    return internal_force(f["g1"], f["human"], axis)
 
 
 def privileged_state(core) -> dict | None:
@@ -50,9 +45,9 @@ def privileged_state(core) -> dict | None:
     ahead = ahead() if ahead else None
     if ahead is not None:      # the partner's heading frame → world → the G1's heading frame
         ahead = R @ O.heading_rotation(states["human"].yaw).T @ np.asarray(ahead, float)[:2]
-    return {"t": t, "g1_nominal": core.nominal("g1", obj), "partner_intent": intent(t) if intent else None,
+    return {"t": t, "g1_nominal": inputs.nominal(core, "g1", obj), "partner_intent": intent(t) if intent else None,
             "path_error": R @ error, "path_tangent": R @ tangent, "object_kind": core.task.spec.object.kind,
-            "internal_force": squeeze(core, axis), "grasp_axis": R @ axis,
+            "internal_force": inputs.squeeze(core, axis), "grasp_axis": R @ axis,
             "path_left_m": path_left(core.cognition.path, obj.pos[:2]),
             "time_left_s": core.spec.time_limit - t, "partner_velocity_ahead": ahead}
 

@@ -3,6 +3,7 @@ intent, from the env's privileged state)."""
 import numpy as np
 import pytest
 
+from hrc_bench.env import inputs
 from hrc_bench.task.observation import DIM
 from hrc_bench_agents.privileged import PrivilegedReference
 
@@ -75,7 +76,7 @@ def test_evaluation_hands_it_the_real_envs_privileged_state():
     try:
         obs_, _ = env.reset(seed=3)
         st = env.privileged_state()
-        np.testing.assert_allclose(st["g1_nominal"], env.core.nominal("g1"))
+        np.testing.assert_allclose(st["g1_nominal"], inputs.nominal(env.core, "g1"))
         assert st["t"] == 0.0 and st["partner_intent"] == pytest.approx(0.0)   # its ramp starts at rest
         assert np.linalg.norm(st["path_tangent"]) == pytest.approx(1.0)
         assert np.linalg.norm(st["path_error"]) < 0.15                        # it starts near the path

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import hrc_bench
+from hrc_bench.env import inputs
 from hrc_bench.errors import ActionError, UnknownNameError
 from hrc_bench.task.action import to_command
 
@@ -79,7 +80,7 @@ def test_out_of_range_is_clipped_to_exactly_the_clipped_action(api):
         for e in envs:
             e.reset(seed=0)
         cores = [e.unwrapped.core if api == "gymnasium" else e.core for e in envs]
-        u_base = {a: cores[0].nominal(a) for a in ("g1", "human")}
+        u_base = {a: inputs.nominal(cores[0], a) for a in ("g1", "human")}
         clipped = np.clip(OVER.astype(np.float64), -1.0, 1.0)
         out_raw = _step(api, envs[0], OVER, human=-OVER)
         out_clipped = _step(api, envs[1], clipped, human=-clipped)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import hrc_bench
+from hrc_bench.env import inputs
 from hrc_bench import plugins
 from hrc_bench.control import command as C
 from hrc_bench.humans import splits
@@ -120,7 +121,7 @@ def test_leader_reaches_the_goal_of_a_straight_scenario_with_a_passive_robot():
     env = hrc_bench.parallel_env("HRC-S31-v0", human="leader", anchors="straight", learners=("g1",))
     env.reset(seed=0)
     for _ in range(90):
-        ub = env.core.nominal("g1")
+        ub = inputs.nominal(env.core, "g1")
         a = np.zeros(11, np.float32)
         a[:3] = np.clip(-ub[:3] / SCALE[:3], -1, 1)
         _, _, term, trunc, info = env.step({"g1": a})
