@@ -37,7 +37,7 @@ from torch import nn
 from hrc_bench_agents.common.config import TrainConfig
 from hrc_bench_agents.common.policy_agent import PolicyAgent, with_shipped_checkpoints
 from hrc_bench_agents.common.rollout import EpisodeStats, VecMultiAgentEnv, make_vec_env
-from hrc_bench_agents.common.trainer import (TrainResult, atomic_save, make_checkpoint, resume_config,
+from hrc_bench_agents.common.trainer import (TrainResult, atomic_save, checkpoint_due, make_checkpoint, resume_config,
                                              seed_everything, set_rng_state)
 
 NAME = "ppo"
@@ -194,7 +194,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
             result.history.append(dict(info, global_step=result.global_step))
             if bar is not None:
                 bar.update(min(cfg.batch_size, cfg.total_steps - bar.n))
-            if out is not None and result.iteration % cfg.checkpoint_every == 0:
+            if out is not None and checkpoint_due(cfg, result.iteration, result.global_step):
                 save()
 
         alg.after_update = after_update

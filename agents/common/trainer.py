@@ -1,4 +1,5 @@
-"""The generic training loop: rollout → ``algorithm.update`` → TensorBoard → periodic checkpoint.
+"""The generic training loop: rollout → ``algorithm.update`` → TensorBoard → periodic checkpoint (and one at
+25, 50 and 75 % of the budget, :func:`checkpoint_due`).
 
 Checkpoint file (``torch.save`` of a dict, written atomically via ``<path>.tmp`` + ``os.replace``)::
 
@@ -44,6 +45,20 @@ class TrainResult:
     checkpoint: str | None = None
     global_step: int = 0
     iteration: int = 0
+
+
+MILESTONES = (0.25, 0.5, 0.75)
+"""Fractions of ``total_steps`` at which a checkpoint is always kept (with the last one, a track's learning
+curve in evaluation SR: docs/TRAINING.md, "Tracks")."""
+
+
+def checkpoint_due(cfg: TrainConfig, iteration: int, global_step: int) -> bool:
+    """Whether the iteration that just brought the step counter to ``global_step`` writes a checkpoint: every
+    ``cfg.checkpoint_every`` iterations, and at the first iteration boundary at or past each of
+    :data:`MILESTONES` of ``cfg.total_steps``."""
+    before = global_step - cfg.batch_size
+    return iteration % cfg.checkpoint_every == 0 or any(
+        before < f * cfg.total_steps <= global_step for f in MILESTONES)
 
 
 def atomic_save(obj, path: str | os.PathLike) -> None:
@@ -181,7 +196,7 @@ def run_training(algo_cls, name: str, cfg: TrainConfig, env_fns: list[Callable],
                 bar.update(min(cfg.batch_size, cfg.total_steps - bar.n))
                 if "episode/return" in info:
                     bar.set_postfix(ret=f"{info['episode/return']:.3g}")
-            if out is not None and result.iteration % cfg.checkpoint_every == 0:
+            if out is not None and checkpoint_due(cfg, result.iteration, result.global_step):
                 result.checkpoint = save()
         if out is not None and (result.checkpoint is None or not result.checkpoint.endswith(
                 f"iter_{result.iteration:06d}.pt")):

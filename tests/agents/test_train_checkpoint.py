@@ -76,3 +76,17 @@ def test_worker_errors_are_reported():
     vec = VecMultiAgentEnv([lambda: _Broken(), lambda: _Broken()], workers=1)
     with pytest.raises(EnvWorkerError, match="boom"):
         vec.reset()
+
+
+@pytest.mark.parametrize("name", ["ppo", "happo"])
+def test_checkpoints_kept_at_the_budget_quarters(name, tiny_cfg, tmp_path):
+    """Besides every checkpoint_every iterations, the first iteration at or past 25, 50 and 75 % of the budget
+    writes one (a track's learning curve), and the last iteration always does."""
+    from hrc_bench_agents.cli_train import algorithm_module, learners_of
+    mod = algorithm_module(name)
+    learners = learners_of(mod)
+    cfg = tiny_cfg(total_steps=128 * 8, checkpoint_every=100, learners=learners)   # batch 128: 8 iterations
+    mod.train(cfg, env_fns(8, learners), out_dir=str(tmp_path), progress=False)
+    kept = sorted(p.name for p in (tmp_path / "checkpoints").glob("iter_*.pt"))
+    assert kept == [f"iter_{i:06d}.pt" for i in (2, 4, 6, 8)]
+    assert load_checkpoint(tmp_path / "checkpoints" / "iter_000002.pt", name)["global_step"] == 256
