@@ -1,0 +1,176 @@
+"""``hrc-bench curve RUN [RUN …]``: a training run's learning curve in evaluation SR (docs/TRAINING.md, "Tracks").
+
+A run keeps a checkpoint at the first iteration at or past 25, 50 and 75 % of its budget and at its end
+(common/trainer.py ``MILESTONES``). Each of those milestone checkpoints is evaluated with the evaluation
+runner (``hrc-bench evaluate``) in the board's ``eval`` profile on a fixed subset of the protocol-v2
+``test-id`` manifest: the first ``--episodes`` episodes of every scenario (default 7, one block: one episode per
+partner model, 63 episodes; the same episodes for every run and checkpoint). Each evaluation is its own
+resumable run folder, ``RUN/curve/iter_NNNNNN/``; ``RUN/curve/curve.json`` gathers them:
+
+    {"format": "hrc-bench-curve/1", "run": RUN, "agent", "track", "seed", "total_steps", "split", "episodes",
+     "baseline": {"record": path, "agent": id} | null,
+     "points": [{"fraction", "iteration", "global_step", "checkpoint", "result", "n", "successes", "sr",
+                 "wilson": [lo, hi], "partner_bootstrap": [lo, hi],
+                 "vs_baseline": {"baseline_sr", "b", "c", "p"} | null}]}
+
+SR intervals are 95 %: Wilson's (episodes as independent) and the partner-resampling bootstrap (partners,
+then their episodes; evaluation/stats.py). ``vs_baseline`` pairs the point's episodes with the same episodes
+of a committed record (default: robot-script's test-id record), exact McNemar, uncorrected (one test per
+point; a claim over several points needs Holm's correction). Milestones a run has not reached yet are
+reported and skipped; ``--plot FILE`` draws every run's points (SR with its partner-resampling interval
+against env steps), one colour per agent, with the baseline's SR on the same episodes.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+FORMAT = "hrc-bench-curve/1"
+FRACTIONS = (0.25, 0.5, 0.75, 1.0)
+DEFAULT_BASELINE = "leaderboard/results/robot-script-v0__oracle__test-id.json"
+
+
+def milestones(run: str | Path) -> tuple[dict, list[dict], list[float]]:
+    """``(config, points, missing)`` of a training run folder: its ``config.json``; for each fraction of
+    :data:`FRACTIONS` whose checkpoint exists, ``{"fraction", "iteration", "global_step", "checkpoint"}`` (the
+    first checkpoint at or past it); the fractions not reached yet."""
+    from hrc_bench.errors import HRCError
+    from hrc_bench_agents.common.trainer import load_checkpoint
+
+    run = Path(run)
+    try:
+        cfg = json.loads((run / "config.json").read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise HRCError(f"{run} is not a training run folder (no readable config.json: {exc})") from exc
+    steps = []
+    for path in sorted((run / "checkpoints").glob("iter_*.pt")):
+        ck = load_checkpoint(path, cfg.get("agent"))
+        steps.append((int(ck["global_step"]), int(ck["iteration"]), str(path)))
+    points, missing = [], []
+    for f in FRACTIONS:
+        due = [s for s in steps if s[0] >= f * cfg["total_steps"]]
+        if not due:
+            missing.append(f)
+            continue
+        step, it, path = min(due)
+        points.append({"fraction": f, "iteration": it, "global_step": step, "checkpoint": path})
+    return cfg, points, missing
+
+
+def score(record: dict, baseline: dict | None) -> dict:
+    """A point's figures from its evaluation record (module docstring)."""
+    from hrc_bench.evaluation import stats
+
+    eps = record["episodes"]
+    y = [stats.succeeded(e) for e in eps]
+    n, k = len(y), int(sum(y))
+    out = {"n": n, "successes": k, "sr": k / n, "wilson": list(stats.wilson_interval(k, n)),
+           "partner_bootstrap": list(stats.partner_bootstrap_ci(y, [e["partner_id"] for e in eps])[1:]),
+           "vs_baseline": None}
+    if baseline is not None:
+        keys = {tuple(e[f] for f in stats.EPISODE_KEY) for e in eps}
+        same = [e for e in baseline["episodes"] if tuple(e[f] for f in stats.EPISODE_KEY) in keys]
+        pairs = stats.pair_episodes(eps, same)
+        mc = stats.mcnemar_exact([stats.succeeded(a) for a, _ in pairs], [stats.succeeded(b) for _, b in pairs])
+        out["vs_baseline"] = {"baseline_sr": sum(stats.succeeded(b) for _, b in pairs) / len(pairs),
+                              "b": mc.b, "c": mc.c, "p": mc.p}
+    return out
+
+
+def curve(run: str | Path, episodes: int = 7, workers: int = 2, baseline: str | None = DEFAULT_BASELINE,
+          progress: bool = True, log=print) -> dict:
+    """Evaluate the run's milestone checkpoints not evaluated yet and write ``RUN/curve/curve.json``."""
+    from hrc_bench.evaluation.records import load
+    from hrc_bench.evaluation.runner import EvalConfig, evaluate
+
+    run = Path(run)
+    cfg, points, missing = milestones(run)
+    base = load(baseline) if baseline and Path(baseline).exists() else None
+    for pt in points:
+        out = run / "curve" / f"iter_{pt['iteration']:06d}"
+        log(f"{run.name}: {100 * pt['fraction']:.0f} % ({pt['global_step']} steps) → {out}")
+        res = evaluate(EvalConfig(agent=cfg["agent"], checkpoint=pt["checkpoint"], split="test-id", protocol="v2",
+                                  episodes=episodes, workers=workers, out=str(out), train_seed=cfg.get("seed"),
+                                  profile="eval"), progress=progress)
+        if res.errors:
+            from hrc_bench.errors import HRCError
+            raise HRCError(f"{out}: {res.errors} episodes errored; rerun with the same command to resume "
+                           "(hrc-bench evaluate --retry-errors in that folder retries them)")
+        pt.update(result=str(res.path), **score(res.record, base))
+    if missing:
+        log(f"{run.name}: not reached yet: " + ", ".join(f"{100 * f:.0f} %" for f in missing))
+    doc = {"format": FORMAT, "run": str(run), "agent": cfg["agent"], "track": cfg.get("track"),
+           "seed": cfg.get("seed"), "total_steps": cfg["total_steps"], "split": "test-id", "episodes": episodes,
+           "baseline": ({"record": str(baseline), "agent": base["agent"]["id"]} if base else None),
+           "points": points}
+    (run / "curve").mkdir(parents=True, exist_ok=True)
+    (run / "curve" / "curve.json").write_text(json.dumps(doc, indent=2))
+    return doc
+
+
+def plot(curves: list[dict], path: str | Path) -> None:
+    """SR against env steps for every curve (partner-resampling 95 % bars), one colour per agent; the
+    baseline's SR on the same episodes as a dashed line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    colours = {}
+    for c in curves:
+        col = colours.setdefault(c["agent"], f"C{len(colours)}")
+        xs = [p["global_step"] for p in c["points"]]
+        ys = [100 * p["sr"] for p in c["points"]]
+        err = [[100 * (p["sr"] - p["partner_bootstrap"][0]) for p in c["points"]],
+               [100 * (p["partner_bootstrap"][1] - p["sr"]) for p in c["points"]]]
+        ax.errorbar(xs, ys, yerr=err, color=col, marker="o", capsize=3, alpha=0.85,
+                    label=f"{c['agent']} seed {c['seed']}")
+    base = [p["vs_baseline"]["baseline_sr"] for c in curves for p in c["points"] if p.get("vs_baseline")]
+    if base:
+        ax.axhline(100 * base[0], color="k", ls="--", lw=1, label=f"{curves[0]['baseline']['agent']}, same episodes")
+    n = {p["n"] for c in curves for p in c["points"]}
+    ax.set_xlabel("G1-policy env steps")
+    ax.set_ylabel(f"SR on test-id, first {curves[0]['episodes']} episodes per scenario [%]")
+    ax.set_title(f"Learning curves in evaluation SR ({'/'.join(map(str, sorted(n)))} episodes per point, "
+                 "partner-resampling 95 %)", fontsize=9)
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("runs", nargs="+", help="training run folders (hrc-bench train --out)")
+    p.add_argument("--episodes", type=int, default=7,
+                   help="episodes per scenario of test-id (default 7: one block, 63 episodes)")
+    p.add_argument("--workers", type=int, default=2, help="evaluation worker processes (default 2)")
+    p.add_argument("--baseline", default=DEFAULT_BASELINE,
+                   help=f"record paired with every point (default {DEFAULT_BASELINE}; 'none': no test)")
+    p.add_argument("--plot", default=None, metavar="FILE.png", help="draw every run's curve into FILE.png")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def run(a: argparse.Namespace) -> int:
+    baseline = None if a.baseline == "none" else a.baseline
+    curves = [curve(r, a.episodes, a.workers, baseline, progress=not a.no_progress,
+                    log=lambda m: print(m, file=sys.stderr)) for r in a.runs]
+    for c in curves:
+        for p in c["points"]:
+            vs = p["vs_baseline"]
+            print(f"{c['agent']} seed {c['seed']} {100 * p['fraction']:.0f} % ({p['global_step']} steps): "
+                  f"SR {100 * p['sr']:.1f} % [{100 * p['partner_bootstrap'][0]:.1f}, "
+                  f"{100 * p['partner_bootstrap'][1]:.1f}] of {p['n']}"
+                  + (f"; vs baseline {100 * vs['baseline_sr']:.1f} %: b={vs['b']} c={vs['c']} p={vs['p']:.3g}"
+                     if vs else ""))
+    if a.plot:
+        plot(curves, a.plot)
+        print(f"plot → {a.plot}")
+    return 0
+
+
+COMMAND = (add_arguments, run)

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Train reference agents on a fixed-budget track, one run after another, resumably (issue #17; docs/TRAINING.md).
+#
+#   nohup scripts/track_runs.sh 100k ppo:0 happo:0 ippo:0 ... > runs/track100k/log.txt 2>&1 &
+#
+# Each AGENT:SEED entry: `hrc-bench train --agent AGENT --track TRACK --seed SEED` into runs/trackTRACK/AGENT-sSEED
+# (resumed from its checkpoint_last.pt when a run was interrupted; a finished run, marked DONE, is skipped), then
+# `hrc-bench curve` on it (its 25/50/75/100 % checkpoints on one block of test-id; resumes too). Interrupt it at any
+# point and run the same line again: finished work is kept, an interrupted run loses at most the iterations since
+# its last checkpoint (every 10 iterations, 5,120 steps). WORKERS (default 2) env worker processes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+track="$1"; shift
+WORKERS="${WORKERS:-2}"
+
+for entry in "$@"; do
+    IFS=: read -r agent seed <<<"$entry"
+    run="runs/track${track}/${agent}-s${seed}"
+    if [[ ! -f "$run/DONE" ]]; then
+        resume=()
+        [[ -f "$run/checkpoint_last.pt" ]] && resume=(--resume "$run/checkpoint_last.pt")
+        echo "== train $agent seed $seed on track $track ($(date -u +%F\ %H:%M)) ${resume[*]}"
+        hrc-bench train --agent "$agent" --track "$track" --workers "$WORKERS" --seed "$seed" --out "$run" \
+            "${resume[@]}"
+        touch "$run/DONE"
+    fi
+    echo "== curve $agent seed $seed ($(date -u +%F\ %H:%M))"
+    hrc-bench curve "$run" --workers "$WORKERS" --no-progress
+done
+echo "== done ($(date -u +%F\ %H:%M))"

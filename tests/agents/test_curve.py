@@ -1,0 +1,65 @@
+"""hrc-bench curve: a run's milestone checkpoints evaluated on a fixed test-id subset, gathered, paired, drawn."""
+import json
+import sys
+from pathlib import Path
+
+from fake_marl_env import env_fns
+
+from hrc_bench_agents import cli_curve, ppo_rsl
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "evaluation"))
+from _eval_fakes import FakeEnvFactory  # noqa: E402
+
+
+def _run(tiny_cfg, tmp_path, monkeypatch):
+    from hrc_bench.evaluation import episode
+    monkeypatch.setattr(episode, "default_env_factory", FakeEnvFactory())   # 3-step episodes, no physics
+    run = tmp_path / "ppo-s0"
+    ppo_rsl.train(tiny_cfg(total_steps=128 * 8, checkpoint_every=100, learners=("g1",)), env_fns(8, ("g1",)),
+                  out_dir=str(run), progress=False)
+    return run
+
+
+def test_curve_scores_each_milestone_on_the_same_episodes(tiny_cfg, tmp_path, monkeypatch):
+    run = _run(tiny_cfg, tmp_path, monkeypatch)
+    doc = cli_curve.curve(run, episodes=7, workers=0, baseline=None, progress=False, log=lambda m: None)
+    pts = doc["points"]
+    assert [p["fraction"] for p in pts] == [0.25, 0.5, 0.75, 1.0]
+    assert [p["global_step"] for p in pts] == [256, 512, 768, 1024]
+    assert all(p["n"] == 63 and 0 <= p["successes"] <= 63 for p in pts)    # one block of each scenario
+    for p in pts:
+        rec = json.loads(Path(p["result"]).read_text())
+        assert rec["agent"]["checkpoint"] == p["checkpoint"] and rec["split"] == "test-id"
+        lo, hi = p["partner_bootstrap"]
+        assert lo <= p["sr"] <= hi and p["wilson"][0] <= p["sr"] <= p["wilson"][1]
+    keys = [sorted((e["scenario_id"], e["episode"], e["seed"]) for e in json.loads(Path(p["result"]).read_text())
+                   ["episodes"]) for p in pts]
+    assert all(k == keys[0] for k in keys)                                # the same subset at every point
+    assert json.loads((run / "curve" / "curve.json").read_text())["points"] == pts
+
+    # paired with a record holding those episodes: against itself no discordant pair
+    again = cli_curve.curve(run, episodes=7, workers=0, baseline=pts[0]["result"], progress=False,
+                            log=lambda m: None)
+    vs = again["points"][0]["vs_baseline"]
+    assert (vs["b"], vs["c"], vs["p"], vs["baseline_sr"]) == (0, 0, 1.0, pts[0]["sr"])
+    out = tmp_path / "curves.png"
+    cli_curve.plot([again], out)
+    assert out.stat().st_size > 5000
+
+
+def test_curve_skips_milestones_not_reached(tiny_cfg, tmp_path, monkeypatch):
+    run = _run(tiny_cfg, tmp_path, monkeypatch)
+    for it in (6, 8):                       # as if the run had stopped after iteration 4
+        (run / "checkpoints" / f"iter_{it:06d}.pt").unlink()
+    said = []
+    _, points, missing = cli_curve.milestones(run)
+    assert [p["iteration"] for p in points] == [2, 4] and missing == [0.75, 1.0]
+    cli_curve.curve(run, episodes=7, workers=0, baseline=None, progress=False, log=said.append)
+    assert any("not reached yet: 75 %, 100 %" in m for m in said)
+
+
+def test_curve_refuses_a_folder_that_is_not_a_run(tmp_path):
+    import pytest
+    from hrc_bench.errors import HRCError
+    with pytest.raises(HRCError, match="not a training run folder"):
+        cli_curve.milestones(tmp_path)
