@@ -50,6 +50,9 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
                    help="seed an empty --out from a committed record of the same agent (with --amend: play only "
                         "the episodes a recalibrated manifest changed)")
     p.add_argument("--train-seed", type=int, default=None, help="the checkpoint's training seed (leaderboard IQM)")
+    p.add_argument("--track", default=None, metavar="NAME",
+                   help="score the committed checkpoint trained on this track (100k, 1M; docs/TRAINING.md) with "
+                        "--train-seed (default 0); with --checkpoint, check it was trained on it")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--profile", default="eval", help="fidelity profile: eval (default, the board's) or train "
                    "(faster, measured gap in docs/BENCHMARKS.md)")
@@ -62,13 +65,14 @@ def _evaluate(a: argparse.Namespace) -> int:
 
     split_tag = "" if a.split == "test" and a.protocol in (None, "v1") else f"-{a.split}"
     split_tag += "" if a.profile == "eval" else f"-{a.profile}"
+    split_tag += f"-{a.track}" if a.track else ""
     out = a.out or f"runs/eval/{a.agent.replace(':', '_').replace('/', '_')}-{a.anchors}{split_tag}"
     cfg = EvalConfig(agent=a.agent, checkpoint=a.checkpoint, scenarios=a.scenarios, split=a.split,
                      protocol=a.protocol, episodes=a.episodes, base_seed=a.seed, anchors=a.anchors, workers=a.workers,
                      backend=a.backend, ray_address=a.ray_address, out=out, record=a.record, replays=a.replays,
                      act_timeout_s=a.act_timeout, episode_timeout_s=a.episode_timeout,
                      retry_errors=a.retry_errors, train_seed=a.train_seed, profile=a.profile,
-                     amend=a.amend, from_record=a.from_record)
+                     amend=a.amend, from_record=a.from_record, track=a.track)
     result = evaluate(cfg, progress=not a.no_progress)
     print(summary(result))
     if a.submit:

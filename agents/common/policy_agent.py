@@ -16,18 +16,19 @@ OBS_DIM, ACT_DIM = 210, 11
 CHECKPOINTS = Path(__file__).resolve().parents[1] / "checkpoints"
 
 
-def shipped_checkpoint(name: str, train_seed: int = 0) -> str | None:
-    """Path of the committed checkpoint of ``name`` trained with ``train_seed``, or None if none ships."""
-    path = CHECKPOINTS / f"{name}-s{int(train_seed)}.pt"
+def shipped_checkpoint(name: str, train_seed: int = 0, track: str | None = None) -> str | None:
+    """Path of the committed checkpoint of ``name`` trained with ``train_seed`` (on training ``track``, kept in
+    ``checkpoints/<track>/``; None: the checkpoints outside any track), or None if none ships."""
+    path = (CHECKPOINTS / track if track else CHECKPOINTS) / f"{name}-s{int(train_seed)}.pt"
     return str(path) if path.is_file() else None
 
 
 def with_shipped_checkpoints(name: str):
-    """Decorator of an agent factory: gives it ``default_checkpoint(train_seed)`` (see
-    ``hrc_bench.evaluation.episode.default_checkpoint``), so ``hrc-bench evaluate --agent NAME`` scores the
-    committed checkpoint; the factory itself still builds an untrained agent when called without one."""
+    """Decorator of an agent factory: gives it ``default_checkpoint(train_seed, track=None)`` (see
+    ``hrc_bench.evaluation.episode.default_checkpoint``), so ``hrc-bench evaluate --agent NAME [--track T]``
+    scores the committed checkpoint; the factory itself still builds an untrained agent when called without one."""
     def attach(factory):
-        factory.default_checkpoint = lambda train_seed=0: shipped_checkpoint(name, train_seed)
+        factory.default_checkpoint = lambda train_seed=0, track=None: shipped_checkpoint(name, train_seed, track)
         return factory
     return attach
 

@@ -73,14 +73,23 @@ def load_agent(ref: str, checkpoint: str | None = None):
     return agent_factory(ref)(checkpoint=checkpoint)
 
 
-def default_checkpoint(ref: str, train_seed: int = 0) -> str | None:
-    """The checkpoint an agent's distribution ships for ``train_seed``, or None.
+def default_checkpoint(ref: str, train_seed: int = 0, track: str | None = None) -> str | None:
+    """The checkpoint an agent's distribution ships for ``train_seed`` (trained on ``track``; None: outside any
+    track), or None.
 
-    A factory may carry a ``default_checkpoint(train_seed: int) -> str | None`` attribute (the reference
-    agents point it at their committed checkpoints); evaluation uses it when no checkpoint is given.
+    A factory may carry a ``default_checkpoint(train_seed: int, track: str | None = None) -> str | None``
+    attribute (the reference agents point it at their committed checkpoints); evaluation uses it when no
+    checkpoint is given. A factory whose ``default_checkpoint`` takes no ``track`` ships none for a track.
     """
     fn = getattr(agent_factory(ref), "default_checkpoint", None)
-    return fn(train_seed) if fn is not None else None
+    if fn is None:
+        return None
+    if track is None:
+        return fn(train_seed)
+    try:
+        return fn(train_seed, track=track)
+    except TypeError:
+        return None
 
 
 def clean(x: Any) -> Any:

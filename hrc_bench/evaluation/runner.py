@@ -65,6 +65,7 @@ class EvalConfig:
     profile: str = "eval"                    #: fidelity profile of the env (env/config.py PROFILES; board: eval)
     amend: bool = False                      #: resume into a folder whose manifest changed (:func:`spec_matches`)
     from_record: str | None = None           #: seed an empty ``out`` from this record's episodes (:func:`seed_from_record`)
+    track: str | None = None                 #: training track (evaluation/tracks.py): score the committed checkpoint trained on it
 
     def resolved(self) -> "EvalConfig":
         if self.backend not in ("local", "ray"):
@@ -76,6 +77,9 @@ class EvalConfig:
             from hrc_bench.errors import UnknownNameError
 
             raise UnknownNameError("fidelity profile", self.profile, PROFILES)
+        if self.track is not None:
+            from hrc_bench.evaluation import tracks
+            tracks.get(self.track)       # UnknownNameError naming the tracks
         protocol = protocol_of(self.split, self.protocol)
         episodes = default_episodes(self.split, protocol) if self.episodes is None else self.episodes
         if episodes < 1 or self.workers < 0:
@@ -392,15 +396,25 @@ def evaluate(cfg: EvalConfig, env_factory: Callable | None = None, *, partners: 
 
     cfg = cfg.resolved()
     if cfg.checkpoint is None:  # a learned reference agent evaluates its shipped checkpoint by default
-        shipped = default_checkpoint(cfg.agent, cfg.train_seed or 0)
+        shipped = default_checkpoint(cfg.agent, cfg.train_seed or 0, cfg.track)
         if shipped is not None:
             cfg = dataclasses.replace(cfg, checkpoint=shipped, train_seed=cfg.train_seed or 0)
+        elif cfg.track is not None:
+            raise HRCError(f"{cfg.agent} ships no checkpoint trained on track {cfg.track} with train seed "
+                           f"{cfg.train_seed or 0}; pass --checkpoint, or train one (hrc-bench train --track "
+                           f"{cfg.track}, docs/TRAINING.md)")
     if env_factory is None and cfg.profile != "eval":
         import functools
 
         from hrc_bench.evaluation.episode import default_env_factory
         env_factory = functools.partial(default_env_factory, profile=cfg.profile)
     agent = load_agent(cfg.agent, cfg.checkpoint)  # fail early, in this process, on a bad name
+    if cfg.track is not None:
+        from hrc_bench.evaluation import tracks
+        trained_on = tracks.of_agent(True, getattr(agent, "config", None))
+        if trained_on != cfg.track:
+            raise HRCError(f"--track {cfg.track}: checkpoint {cfg.checkpoint} was trained on "
+                           f"{'track ' + trained_on if trained_on else 'no track'}")
     if isinstance(getattr(agent, "config", None), dict) and agent.config.get("untrained"):
         print(f"warning: {cfg.agent} has no checkpoint (none given, none shipped for train seed "
               f"{cfg.train_seed or 0}); evaluating its untrained initialisation", file=sys.stderr)

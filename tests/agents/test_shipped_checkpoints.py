@@ -32,3 +32,42 @@ def test_default_checkpoint_resolves_and_loads_trained_weights(path):
 def test_no_shipped_checkpoint_means_none():
     assert default_checkpoint("happo", 999) is None
     assert default_checkpoint("robot-script", 0) is None   # needs no weights: its factory has no default
+
+
+def test_a_track_resolves_its_own_committed_checkpoints(tiny_cfg, tmp_path, monkeypatch):
+    """`hrc-bench evaluate --agent NAME --track T` scores checkpoints/T/NAME-sS.pt; none there is an error that
+    says how to get one, and a checkpoint trained on another budget is refused."""
+    from fake_marl_env import env_fns
+
+    from hrc_bench.errors import HRCError, UnknownNameError
+    from hrc_bench.evaluation.runner import EvalConfig, evaluate
+    from hrc_bench_agents import ppo_rsl
+    from hrc_bench_agents.common import policy_agent
+
+    monkeypatch.setattr(policy_agent, "CHECKPOINTS", tmp_path)
+    import json
+
+    import torch
+
+    from hrc_bench_agents.common.trainer import export_policy
+    res = ppo_rsl.train(tiny_cfg(total_steps=128, learners=("g1",)), env_fns(8, ("g1",)),
+                        out_dir=str(tmp_path / "run"), progress=False)
+    (tmp_path / "100k").mkdir()
+    shipped = tmp_path / "100k" / "ppo-s0.pt"
+    export_policy(res.checkpoint, shipped)
+    ck = torch.load(shipped, weights_only=False)     # as if trained on the track (a real one takes hours)
+    ck["config_json"] = json.dumps(dict(json.loads(ck["config_json"]), track="100k"))
+    torch.save(ck, shipped)
+    assert default_checkpoint("ppo", 0, "100k") == str(shipped)
+    assert default_checkpoint("ppo", 0) is None and default_checkpoint("ppo", 1, "100k") is None
+    assert load_agent("ppo", str(shipped)).config["train_config"]["track"] == "100k"
+
+    with pytest.raises(UnknownNameError, match="100k"):
+        evaluate(EvalConfig(agent="ppo", track="200k", out=str(tmp_path / "e0")), progress=False)
+    with pytest.raises(HRCError, match="ships no checkpoint trained on track 1M"):
+        evaluate(EvalConfig(agent="ppo", track="1M", out=str(tmp_path / "e1")), progress=False)
+    other = ppo_rsl.train(tiny_cfg(total_steps=128, learners=("g1",)), env_fns(8, ("g1",)),
+                          out_dir=str(tmp_path / "run2"), progress=False)
+    with pytest.raises(HRCError, match="trained on no track"):
+        evaluate(EvalConfig(agent="ppo", track="100k", checkpoint=other.checkpoint, out=str(tmp_path / "e2")),
+                 progress=False)
