@@ -48,6 +48,7 @@ from hrc_bench.scenario import CATEGORIES
 from hrc_bench.evaluation import records as rec_mod
 from hrc_bench.evaluation.behaviour import canonical_digest, same_behaviour
 from hrc_bench.evaluation import stats
+from hrc_bench.evaluation import crossplay
 from hrc_bench.evaluation.cognition_track import HEAD as COGNITION_HEAD, NOTE as COGNITION_NOTE, cells as track_cells, \
     cognition_track
 from hrc_bench.evaluation.log import atomic_write_text
@@ -744,6 +745,9 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
     if cog["rows"]:
         parts += [f"## {COGNITION_TITLE}", "", _md_table(COGNITION_HEAD, track_cells(cog["rows"], esc)), "",
                   COGNITION_NOTE, ""] + [f"- {esc(m)}" for m in cog["notes"]] + ([""] if cog["notes"] else [])
+    for m in t.get("crossplay") or []:
+        parts += [f"## {esc(crossplay.title(m))}", "", _md_table(crossplay.head(m), crossplay.cells(m, esc)), "",
+                  crossplay.NOTE, ""]
     if t.get("failures"):
         head = FAILURES_HEAD[: len(t["failures"][0])]
         parts += ["## Typical failures (replays)", "", _md_table(head, t["failures"]), "", FAILURES_NOTE, ""]
@@ -829,6 +833,9 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     if cog["rows"]:
         body += [f"<h2>{esc(COGNITION_TITLE)}</h2>", _html_table(COGNITION_HEAD, track_cells(cog["rows"], esc)),
                  f"<p>{spans(esc(COGNITION_NOTE))}</p>"] + [f"<p>{esc(m)}</p>" for m in cog["notes"]]
+    for m in t.get("crossplay") or []:
+        body += [f"<h2>{esc(crossplay.title(m))}</h2>", _html_table(crossplay.head(m), crossplay.cells(m, esc)),
+                 f"<p>{esc(crossplay.NOTE)}</p>"]
     if t.get("failures"):
         linked = [[re.sub(r"\[([^\]]*)\]\(([^)]*)\)", r"<a href='\2'>\1</a>", c) for c in row] for row in t["failures"]]
         body += ["<h2>Typical failures (replays)</h2>", _html_table(FAILURES_HEAD[: len(linked[0])], linked),
@@ -1088,7 +1095,8 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     rep = collect(folder)
     rep.behaviour_digest = rec_mod.installed_behaviour_digest()
     rep.shown, archived = current_protocol([r for _, r in rep.records])
-    every, old = _dedupe(rep.shown), {id(r) for r in archived}
+    every, old = _dedupe([r for r in rep.shown if not crossplay.is_crossplay(r)]), {id(r) for r in archived}
+    xp = _dedupe([r for r in rep.shown if crossplay.is_crossplay(r)])   # every pair has its own agent id
     by_track = track_groups(every)
     recs = by_track.pop(None)
     splits = _splits(every)
@@ -1097,7 +1105,8 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     t["split"], t["v2"] = primary, stats_v2(recs)
     t["tracks"] = [(name, _tables([r for r in g if r["split"] == primary]), stats_v2(g)) for name, g in by_track.items()]
     t["cognition"] = cognition_track(recs, _groups, _seed_order, _order)
-    t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=recs)
+    t["crossplay"] = crossplay.matrices(xp + every)
+    t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=recs + xp)
     t["archived"] = (record_rows([(p, r) for p, r in rep.records if id(r) in old], kept=_dedupe(archived)),
                      sorted({protocol_of(r["split"]) for r in archived}))
     if replays is not None:

@@ -502,3 +502,38 @@ def test_cognition_track_pairs_each_provider_with_the_same_agents_oracle_episode
     write(tmp_path, "vision.json", vis)
     rows = {r[2]: r for r in _rows(_section(leaderboard.render(tmp_path).readme.read_text(), "Cognition track"))}
     assert rows["vision-v1"][13] == "2 (audit 1)"
+
+
+def _crossplay(g1, human, sr, n=40):
+    """A cross-play record of the G1 of run ``g1`` beside the learned human of run ``human`` (``agent-sN``)."""
+    rec = make_record(f"xp-{g1}-{human}-v0", {"S11": sr}, n=n)
+    src = {side: {"agent": run.rsplit("-s", 1)[0], "train_seed": int(run.rsplit("-s", 1)[1]), "track": None}
+           for side, run in (("g1", g1), ("human", human))}
+    rec["agent"]["config"] = {"crossplay": src, "train_config": {"track": None}}
+    return rec
+
+
+def test_crossplay_matrix_sets_self_play_beside_other_humans_and_the_scripted_partners(tmp_path):
+    """Rows are G1 sources, columns human sources and the G1's own scripted-partner record on the same episodes;
+    self-play is paired with that record; cross-play records appear in no other table of the board."""
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 50}, n=40))
+    write(tmp_path, "happo.json", make_record("happo-v0", {"S11": 50}, n=40, train_seed=0))
+    write(tmp_path, "xp1.json", _crossplay("happo-s0", "happo-s0", 75))     # wins episodes 20-29 as well
+    write(tmp_path, "xp2.json", _crossplay("happo-s0", "ippo-s1", 25))
+    write(tmp_path, "xp3.json", _crossplay("ippo-s1", "happo-s0", 10))      # no scripted record of ippo-s1
+    leaderboard.render(tmp_path)
+    md = (tmp_path / "README.md").read_text()
+    sec = _section(md, "Cross-play, split test, outside any track")
+    rows = {r[0]: r for r in _rows(sec)}
+    assert set(rows) == {"happo-s0", "ippo-s1"}
+    head = [c.strip() for c in sec.split("\n")[2].strip("|").split("|")]
+    assert head[1:3] == ["happo-s0", "ippo-s1"] and head[3].startswith("scripted partners")
+    assert rows["happo-s0"][1].startswith("75.0 [") and rows["happo-s0"][1].endswith("(40) self-play")
+    assert rows["happo-s0"][2].startswith("25.0 [") and rows["happo-s0"][3].startswith("50.0 [")
+    assert rows["happo-s0"][4] == "10 / 0" and float(rows["happo-s0"][5]) == pytest.approx(2 ** -9, rel=1e-2)
+    assert rows["ippo-s1"][1].startswith("10.0 [") and rows["ippo-s1"][2:] == ["--"] * 5
+    before = md.split("## Cross-play")[0].split("## Records")[0]
+    assert "xp-" not in before                                  # kept out of the SR, paired and v2 tables
+    assert "xp-happo-s0-ippo-s1-v0" in _section(md, "Records")  # listed with its provenance, not superseded
+    assert "(superseded)" not in _section(md, "Records")
+    assert "Cross-play, split test" in (tmp_path / "index.html").read_text()
