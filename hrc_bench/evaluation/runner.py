@@ -107,10 +107,20 @@ class EvalResult:
 
 
 def file_sha256(path: str | None) -> str | None:
-    """SHA-256 of a checkpoint file, or of a folder's files (sorted relative paths and contents)."""
+    """SHA-256 of a checkpoint file, of a folder's files (sorted relative paths and contents), or of a
+    comma-separated list of files (their contents in order: a checkpoint argument that names several, such as
+    the crossplay agent's pair); None when a path does not exist."""
     if not path:
         return None
     p = Path(path)
+    if not p.exists() and "," in str(path):
+        parts = [Path(q.strip()) for q in str(path).split(",")]
+        if not all(q.is_file() for q in parts):
+            return None
+        h = hashlib.sha256()
+        for q in parts:
+            h.update(q.read_bytes())
+        return h.hexdigest()
     if not p.exists():
         return None
     h = hashlib.sha256()

@@ -61,5 +61,8 @@ def test_a_crossplay_evaluation_records_both_sources(runs, tmp_path, monkeypatch
     rec = res.record
     assert rec["agent"]["id"] == "xp-happo-s0-ippo-s1-v0" and rec["agent"]["controls"] == ["g1", "human"]
     assert crossplay.is_crossplay(rec) and len(rec["episodes"]) == 14 and res.errors == 0
+    import hashlib
+    both = Path(runs["happo"]).read_bytes() + Path(runs["ippo"]).read_bytes()
+    assert rec["agent"]["checkpoint_sha256"] == hashlib.sha256(both).hexdigest()   # the pair, in order
     m, = crossplay.matrices([rec])
     assert (m.rows, m.cols) == (["happo-s0"], ["ippo-s1"]) and m.cells[("happo-s0", "ippo-s1")][1] == 14
