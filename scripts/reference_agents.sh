@@ -11,6 +11,7 @@
 # weights it scored and the checkout is clean) and each record after it is written; use it on a branch.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/lib_train.sh
 WORKERS="${WORKERS:-2}"
 ENVS="${ENVS:-4}"
 INIT_LOG_STD="${INIT_LOG_STD:--1.6}"
@@ -19,14 +20,8 @@ for entry in "$@"; do
     IFS=: read -r agent seed steps <<<"$entry"
     run="runs/train/${agent}-s${seed}"
     ckpt="agents/checkpoints/${agent}-s${seed}.pt"
-    if [[ ! -f "$run/DONE" ]]; then
-        resume=()
-        [[ -f "$run/checkpoint_last.pt" ]] && resume=(--resume "$run/checkpoint_last.pt")
-        echo "== train $agent seed $seed, $steps steps ($(date -u +%H:%M))"
-        hrc-bench train --agent "$agent" --steps "$steps" --envs "$ENVS" --workers "$WORKERS" --seed "$seed" \
-            --init-log-std "$INIT_LOG_STD" --out "$run" --checkpoint-every 5 --no-progress "${resume[@]}"
-        touch "$run/DONE"
-    fi
+    train_once "$run" "$agent seed $seed, $steps steps" --agent "$agent" --steps "$steps" --envs "$ENVS" \
+        --workers "$WORKERS" --seed "$seed" --init-log-std "$INIT_LOG_STD" --checkpoint-every 5 --no-progress
     if [[ ! -f "$ckpt" || "$run/checkpoint_last.pt" -nt "$ckpt" ]]; then   # (re)export a newer training run
         python -c "import sys; from hrc_bench_agents.common.trainer import export_policy; \
 export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"

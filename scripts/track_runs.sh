@@ -10,20 +10,15 @@
 # its last checkpoint (every 10 iterations, 5,120 steps). WORKERS (default 2) env worker processes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/lib_train.sh
 track="$1"; shift
 WORKERS="${WORKERS:-2}"
 
 for entry in "$@"; do
     IFS=: read -r agent seed <<<"$entry"
     run="runs/track${track}/${agent}-s${seed}"
-    if [[ ! -f "$run/DONE" ]]; then
-        resume=()
-        [[ -f "$run/checkpoint_last.pt" ]] && resume=(--resume "$run/checkpoint_last.pt")
-        echo "== train $agent seed $seed on track $track ($(date -u +%F\ %H:%M)) ${resume[*]}"
-        hrc-bench train --agent "$agent" --track "$track" --workers "$WORKERS" --seed "$seed" --out "$run" \
-            "${resume[@]}"
-        touch "$run/DONE"
-    fi
+    train_once "$run" "$agent seed $seed on track $track" --agent "$agent" --track "$track" --workers "$WORKERS" \
+        --seed "$seed"
     echo "== curve $agent seed $seed ($(date -u +%F\ %H:%M))"
     hrc-bench curve "$run" --workers "$WORKERS" --no-progress
 done
