@@ -70,9 +70,7 @@ def score(record: dict, baseline: dict | None) -> dict:
            "partner_bootstrap": list(stats.partner_bootstrap_ci(y, [e["partner_id"] for e in eps])[1:]),
            "vs_baseline": None}
     if baseline is not None:
-        keys = {tuple(e[f] for f in stats.EPISODE_KEY) for e in eps}
-        same = [e for e in baseline["episodes"] if tuple(e[f] for f in stats.EPISODE_KEY) in keys]
-        pairs = stats.pair_episodes(eps, same)
+        pairs = stats.pair_within(eps, baseline["episodes"])
         mc = stats.mcnemar_exact([stats.succeeded(a) for a, _ in pairs], [stats.succeeded(b) for _, b in pairs])
         out["vs_baseline"] = {"baseline_sr": sum(stats.succeeded(b) for _, b in pairs) / len(pairs),
                               "b": mc.b, "c": mc.c, "p": mc.p}

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 
+from hrc_bench.evaluation.crossplay import source_label as label
 from hrc_bench_agents.common.policy_agent import PolicyAgent
 from hrc_bench_agents.common.trainer import load_checkpoint
 
@@ -37,11 +38,6 @@ def _side(path: str, actor: str) -> tuple[PolicyAgent, dict]:
     cfg = json.loads(ck["config_json"])
     return agent, {"agent": ck["agent"], "checkpoint": str(path), "checkpoint_sha256": file_sha256(path),
                    "train_seed": cfg.get("seed"), "global_step": ck["global_step"], "track": cfg.get("track")}
-
-
-def label(source: dict) -> str:
-    """``<agent>-s<train seed>``: how the board names one side of a pair."""
-    return f"{source['agent']}-s{source['train_seed']}"
 
 
 def load(checkpoint: str | None = None, **_ignored) -> PolicyAgent:

@@ -53,13 +53,8 @@ class TrackRow:
     p_holm: float = float("nan")
 
 
-def _key(e: dict) -> tuple:
-    return tuple(e[k] for k in stats.EPISODE_KEY)
-
-
 def _row(split: str, agent: str, rec: dict, oracle: dict, categories: dict[str, str]) -> TrackRow:
-    keys = {_key(e) for e in rec["episodes"]}
-    pairs = stats.pair_episodes(rec["episodes"], [e for e in oracle["episodes"] if _key(e) in keys])
+    pairs = stats.pair_within(rec["episodes"], oracle["episodes"])
     a = [stats.succeeded(x) for x, _ in pairs]
     o = [stats.succeeded(y) for _, y in pairs]
     partners = [x["partner_id"] for x, _ in pairs]

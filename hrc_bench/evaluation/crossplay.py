@@ -31,12 +31,9 @@ def is_crossplay(rec: dict) -> bool:
     return isinstance((rec["agent"].get("config") or {}).get("crossplay"), dict)
 
 
-def _label(src: dict) -> str:
+def source_label(src: dict) -> str:
+    """``<agent>-s<train seed>``: how the board names one side of a pair (``config["crossplay"][side]``)."""
     return f"{src['agent']}-s{src['train_seed']}"
-
-
-def _key(e: dict) -> tuple:
-    return tuple(e[k] for k in stats.EPISODE_KEY)
 
 
 @dataclass
@@ -51,12 +48,13 @@ class Matrix:
 
 
 def _scripted(rec: dict, recs: list[dict]) -> dict | None:
-    """The G1 source's own oracle record of the same split (its agent id and train seed), or None."""
+    """The G1 source's own record of the same split, anchors and track (its agent and train seed), or None."""
     src = rec["agent"]["config"]["crossplay"]["g1"]
     for r in recs:
         a = r["agent"]
-        if (not is_crossplay(r) and a["id"] == f"{src['agent']}-v0" and a.get("train_seed") == src["train_seed"]
-                and r["split"] == rec["split"] and r["anchors"] == rec["anchors"]):
+        if (not is_crossplay(r) and a["name"] == src["agent"] and a.get("train_seed") == src["train_seed"]
+                and a.get("track") == rec["agent"].get("track") and r["split"] == rec["split"]
+                and r["anchors"] == rec["anchors"]):
             return r
     return None
 
@@ -68,7 +66,7 @@ def matrices(recs: list[dict]) -> list[Matrix]:
     xp = [r for r in recs if is_crossplay(r)]
     for split, track in sorted({(r["split"], r["agent"].get("track")) for r in xp}, key=lambda k: (k[0], str(k[1]))):
         mine = [r for r in xp if r["split"] == split and r["agent"].get("track") == track]
-        src = [(r, _label(r["agent"]["config"]["crossplay"]["g1"]), _label(r["agent"]["config"]["crossplay"]["human"]))
+        src = [(r, *(source_label(r["agent"]["config"]["crossplay"][side]) for side in ("g1", "human")))
                for r in mine]
         m = Matrix(split, track, sorted({g for _, g, _ in src}), sorted({h for _, _, h in src}))
         for r, g, h in src:
@@ -77,14 +75,13 @@ def matrices(recs: list[dict]) -> list[Matrix]:
             scripted = _scripted(r, recs)
             if scripted is None:
                 continue
-            keys = {_key(e) for e in r["episodes"]}
-            same = [e for e in scripted["episodes"] if _key(e) in keys]
-            if len(same) != len(keys):
+            try:
+                pairs = stats.pair_within(r["episodes"], scripted["episodes"])
+            except ValueError:
                 continue                              # the G1's record does not hold these episodes
-            s = [stats.succeeded(e) for e in same]
+            s = [stats.succeeded(b) for _, b in pairs]
             m.cells.setdefault((g, SCRIPTED), (int(sum(s)), len(s)))
             if g == h:
-                pairs = stats.pair_episodes(r["episodes"], same)
                 m.self_vs_scripted[g] = stats.mcnemar_exact([stats.succeeded(a) for a, _ in pairs],
                                                             [stats.succeeded(b) for _, b in pairs])
         names = list(m.self_vs_scripted)

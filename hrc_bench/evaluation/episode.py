@@ -86,10 +86,8 @@ def default_checkpoint(ref: str, train_seed: int = 0, track: str | None = None) 
         return None
     if track is None:
         return fn(train_seed)
-    try:
-        return fn(train_seed, track=track)
-    except TypeError:
-        return None
+    import inspect
+    return fn(train_seed, track=track) if "track" in inspect.signature(fn).parameters else None
 
 
 def clean(x: Any) -> Any:

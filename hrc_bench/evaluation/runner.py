@@ -113,18 +113,13 @@ def file_sha256(path: str | None) -> str | None:
     if not path:
         return None
     p = Path(path)
-    if not p.exists() and "," in str(path):
-        parts = [Path(q.strip()) for q in str(path).split(",")]
-        if not all(q.is_file() for q in parts):
+    if p.exists():
+        files = [p] if p.is_file() else sorted(q for q in p.rglob("*") if q.is_file())
+    else:
+        files = [Path(q.strip()) for q in str(path).split(",")] if "," in str(path) else []
+        if not files or not all(q.is_file() for q in files):
             return None
-        h = hashlib.sha256()
-        for q in parts:
-            h.update(q.read_bytes())
-        return h.hexdigest()
-    if not p.exists():
-        return None
     h = hashlib.sha256()
-    files = [p] if p.is_file() else sorted(q for q in p.rglob("*") if q.is_file())
     for q in files:
         if p.is_dir():
             h.update(str(q.relative_to(p)).encode())

@@ -153,10 +153,22 @@ def succeeded(episode: dict) -> bool:
     return bool(episode.get("success")) and episode.get("error") is None
 
 
+def episode_key(e: dict) -> tuple:
+    """An episode's identity across records (``EPISODE_KEY``: scenario, episode, partner, seed)."""
+    return tuple(e[k] for k in EPISODE_KEY)
+
+
+def pair_within(a_eps: Sequence[dict], b_eps: Sequence[dict]) -> list[tuple[dict, dict]]:
+    """:func:`pair_episodes` of ``a_eps`` with the same episodes of ``b_eps``, which may hold more (a record of
+    the full manifest paired with one of a subset); ValueError when ``b_eps`` lacks some of them."""
+    keys = {episode_key(e) for e in a_eps}
+    return pair_episodes(a_eps, [e for e in b_eps if episode_key(e) in keys])
+
+
 def _keyed(episodes: Sequence[dict], name: str) -> dict[tuple, dict]:
     out: dict[tuple, dict] = {}
     for e in episodes:
-        k = tuple(e[f] for f in EPISODE_KEY)
+        k = episode_key(e)
         if k in out:
             raise ValueError(f"{name} holds episode {dict(zip(EPISODE_KEY, k))} twice; cannot pair")
         out[k] = e
