@@ -103,7 +103,7 @@ def collect(folder: str | Path) -> Report:
 def _dedupe(recs: list[dict]) -> list[dict]:
     best: dict[tuple, dict] = {}
     for r in recs:
-        k = (r["agent"]["id"], r["anchors"], r["agent"].get("train_seed"), r["split"])
+        k = (r["agent"]["id"], r["anchors"], r["agent"].get("train_seed"), r["split"], r["agent"].get("track"))
         if k not in best or r["created"] > best[k]["created"]:
             best[k] = r
     return list(best.values())
@@ -1106,7 +1106,7 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     t["tracks"] = [(name, _tables([r for r in g if r["split"] == primary]), stats_v2(g)) for name, g in by_track.items()]
     t["cognition"] = cognition_track(recs, _groups, _seed_order, _order)
     t["crossplay"] = crossplay.matrices(xp + every)
-    t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=recs + xp)
+    t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=every + xp)
     t["archived"] = (record_rows([(p, r) for p, r in rep.records if id(r) in old], kept=_dedupe(archived)),
                      sorted({protocol_of(r["split"]) for r in archived}))
     if replays is not None:

@@ -23,13 +23,17 @@ BOARD = Path("leaderboard") / "results"
 
 
 def record_name(rec: dict) -> str:
-    """``<agent id>__<anchors>[__<split>][__seed<k>][__<S11-S12…>].json``: the split when it is not protocol
-    v1's ``test``, the training seed of a learned agent, and the scenarios when the record covers only
+    """``<agent id>__<anchors>[__<split>][__track<T>][__seed<k>][__<S11-S12…>].json``: the split when it is not
+    protocol v1's ``test``, the training track of a learned agent trained on one (a 100k record never replaces
+    an untracked one), the training seed of a learned agent, and the scenarios when the record covers only
     some of the registered ones."""
     from hrc_bench import plugins
+    from hrc_bench.evaluation.tracks import UNTRAINED
     parts = [rec["agent"]["id"], rec["anchors"]]
     if rec["split"] != "test":
         parts.append(rec["split"])
+    if rec["agent"].get("track") not in (None, UNTRAINED):
+        parts.append(f"track{rec['agent']['track']}")
     seed = rec["agent"].get("train_seed")
     if seed is not None:
         parts.append(f"seed{seed}")

@@ -518,6 +518,9 @@ def test_crossplay_matrix_sets_self_play_beside_other_humans_and_the_scripted_pa
     self-play is paired with that record; cross-play records appear in no other table of the board."""
     write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 50}, n=40))
     write(tmp_path, "happo.json", make_record("happo-v0", {"S11": 50}, n=40, train_seed=0))
+    other_budget = make_record("happo-v0", {"S11": 0}, n=40, train_seed=0)
+    other_budget["agent"]["track"] = "100k"                  # the same agent and seed on another track: not its column
+    write(tmp_path, "happo-100k.json", other_budget)
     write(tmp_path, "xp1.json", _crossplay("happo-s0", "happo-s0", 75))     # wins episodes 20-29 as well
     write(tmp_path, "xp2.json", _crossplay("happo-s0", "ippo-s1", 25))
     write(tmp_path, "xp3.json", _crossplay("ippo-s1", "happo-s0", 10))      # no scripted record of ippo-s1

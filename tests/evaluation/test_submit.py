@@ -35,6 +35,8 @@ def test_name_rule():
     assert record_name(rec) == "happo-v0__oracle__seed2__S11.json"
     rec["split"] = "test-id"
     assert record_name(rec) == "happo-v0__oracle__test-id__seed2__S11.json"
+    rec["agent"]["track"] = "100k"            # a track's record never takes an untracked one's file
+    assert record_name(rec) == "happo-v0__oracle__test-id__track100k__seed2__S11.json"
 
 
 def test_submit_adds_then_is_a_noop_then_replaces_with_a_newer_record(tmp_path, capsys):
