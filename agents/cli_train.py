@@ -12,7 +12,9 @@ import importlib
 import sys
 import time
 
+from hrc_bench.task.reward import VERSIONS as REWARD_VERSIONS
 from hrc_bench_agents.common.config import BACKENDS, SCENARIOS, TrainConfig
+
 
 def algorithms() -> dict[str, str]:
     """``{agent name: module}`` of every trainable agent: the entry points of ``hrc_bench.agents`` whose
@@ -35,13 +37,23 @@ def learners_of(module) -> tuple[str, ...]:
     return tuple(getattr(module, "LEARNERS", ("g1", "human")))
 
 
-def make_env(scenario: str, partner: dict, anchors: str, learners: tuple[str, ...], profile: str = "eval"):
-    """One env of one scenario and train partner, of fidelity ``profile`` (module-level so that it pickles
-    for any start method)."""
+def env_overrides(profile: str = "eval", reward: str = "v1") -> dict | None:
+    """The EnvConfig overrides of a training env: its fidelity ``profile`` and ``reward`` version (None when
+    both are the defaults, so that a default env is built exactly as for evaluation)."""
+    out = {} if profile == "eval" else {"profile": profile}
+    if reward != "v1":
+        out["reward"] = {"version": reward}
+    return out or None
+
+
+def make_env(scenario: str, partner: dict, anchors: str, learners: tuple[str, ...], profile: str = "eval",
+             reward: str = "v1"):
+    """One env of one scenario and train partner, of fidelity ``profile`` and reward version ``reward``
+    (module-level so that it pickles for any start method)."""
     import hrc_bench
     return hrc_bench.parallel_env(scenario, human=partner["model"], human_params=partner.get("params"),
                                   anchors=anchors, learners=tuple(learners), partner_id=partner.get("id"),
-                                  config=None if profile == "eval" else {"profile": profile})
+                                  config=env_overrides(profile, reward))
 
 
 class TaskCycleEnv:
@@ -57,11 +69,11 @@ class TaskCycleEnv:
     metadata = {"name": "hrc_bench_task_cycle_v0"}
 
     def __init__(self, tasks: list, offset: int, stride: int, anchors: str, learners: tuple[str, ...],
-                 profile: str = "eval"):
+                 profile: str = "eval", reward: str = "v1"):
         if not tasks:
             raise ValueError("TaskCycleEnv needs at least one (scenario, partner) task")
         self.tasks, self.offset, self.stride = list(tasks), int(offset), max(int(stride), 1)
-        self.anchors, self.learners, self.profile = anchors, tuple(learners), profile
+        self.anchors, self.learners, self.profile, self.reward = anchors, tuple(learners), profile, reward
         self.episode = 0                      # episodes started
         self.task = None                      # the current task index
         self.env = self._build(self._task_index(0))
@@ -73,7 +85,7 @@ class TaskCycleEnv:
     def _build(self, index: int):
         scenario, partner = self.tasks[index]
         self.task = index
-        return make_env(scenario, partner, self.anchors, self.learners, self.profile)
+        return make_env(scenario, partner, self.anchors, self.learners, self.profile, self.reward)
 
     def _switch(self, index: int) -> None:
         """Move to task ``index`` in the same env (``HRCCore.set_task``: the same episodes as a new env,
@@ -167,7 +179,8 @@ def default_env_fns(cfg: TrainConfig) -> list:
     else:
         from hrc_bench.humans.splits import partners
         tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights)
-    return [functools.partial(TaskCycleEnv, tasks, i, cfg.num_envs, cfg.anchors, tuple(cfg.learners), cfg.profile)
+    return [functools.partial(TaskCycleEnv, tasks, i, cfg.num_envs, cfg.anchors, tuple(cfg.learners), cfg.profile,
+                              cfg.reward)
             for i in range(cfg.num_envs)]
 
 
@@ -213,6 +226,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--anchors", default=d.anchors, help="anchor provider of the envs")
     parser.add_argument("--profile", default=None, help="fidelity profile of the envs: eval (default; train with "
                         "--track) or train (~2x faster, its fidelity gap in docs/BENCHMARKS.md)")
+    parser.add_argument("--reward", default=d.reward, choices=REWARD_VERSIONS,
+                        help="reward version of the envs: v1 (the paper's progress, tilt and drop terms) or v2 "
+                             "(adds heading, success and failure terms; hrc_bench/task/reward.py)")
     parser.add_argument("--init-log-std", type=float, default=d.init_log_std,
                         help="initial log-std of the actors (a residual policy on a working nominal "
                              "controller explores best close to it)")
@@ -252,6 +268,7 @@ def config_from_args(args) -> TrainConfig:
                        critic=args.critic, rollout_steps=args.rollout_steps,
                        checkpoint_every=args.checkpoint_every, anchors=args.anchors,
                        profile=profile or TrainConfig.profile, init_log_std=args.init_log_std,
+                       reward=getattr(args, "reward", TrainConfig.reward),
                        partner_weights=dict(args.partner_weights), partner_protocol=partners or "v1", track=track)
 
 

@@ -8,17 +8,24 @@
 # `hrc-bench curve` on it (its 25/50/75/100 % checkpoints on one block of test-id; resumes too). Interrupt it at any
 # point and run the same line again: finished work is kept, an interrupted run loses at most the iterations since
 # its last checkpoint (every 10 iterations, 5,120 steps). WORKERS (default 2) env worker processes.
+#
+# A variant of the recipe (what a track may tune: docs/TRAINING.md) gets its own run folders:
+#
+#   TAG=rv2 TRAIN_ARGS="--reward v2" nohup scripts/track_runs.sh 100k ppo:0 > runs/track100k/log-rv2.txt 2>&1 &
+#
+# trains into runs/track100k/ppo-rv2-s0 with `--reward v2` added to every `hrc-bench train`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib_train.sh
 track="$1"; shift
 WORKERS="${WORKERS:-2}"
+read -r -a extra <<<"${TRAIN_ARGS:-}"
 
 for entry in "$@"; do
     IFS=: read -r agent seed <<<"$entry"
-    run="runs/track${track}/${agent}-s${seed}"
-    train_once "$run" "$agent seed $seed on track $track" --agent "$agent" --track "$track" --workers "$WORKERS" \
-        --seed "$seed"
+    run="runs/track${track}/${agent}${TAG:+-$TAG}-s${seed}"
+    train_once "$run" "$agent seed $seed on track $track ${TRAIN_ARGS:-}" --agent "$agent" --track "$track" \
+        --workers "$WORKERS" --seed "$seed" "${extra[@]}"
     echo "== curve $agent seed $seed ($(date -u +%F\ %H:%M))"
     hrc-bench curve "$run" --workers "$WORKERS" --no-progress
 done

@@ -21,7 +21,7 @@ def test_tasks_are_every_scenario_partner_pair_scenario_major():
 def test_sub_envs_together_visit_every_task(monkeypatch, num_envs):
     built = []
 
-    def fake_make_env(scenario, partner, anchors, learners, profile="eval"):
+    def fake_make_env(scenario, partner, anchors, learners, profile="eval", reward="v1"):
         built.append((scenario, partner["id"]))
         return FakeParallelEnv(learners, scenario=scenario)
 
@@ -46,7 +46,7 @@ def test_sub_envs_together_visit_every_task(monkeypatch, num_envs):
 
 def test_default_env_fns_cover_all_nine_scenarios_with_four_envs(monkeypatch):
     monkeypatch.setattr(cli_train, "make_env",
-                        lambda scenario, partner, anchors, learners, profile="eval": FakeParallelEnv(learners, scenario=scenario))
+                        lambda scenario, partner, anchors, learners, profile="eval", reward="v1": FakeParallelEnv(learners, scenario=scenario))
     fns = cli_train.default_env_fns(TrainConfig(num_envs=4, learners=("g1",)))
     envs = [f() for f in fns]
     scenarios, partners = set(), set()
@@ -99,7 +99,7 @@ def test_partner_weights_are_validated_and_recorded():
 
 def test_default_env_fns_pass_the_profile_to_every_env(monkeypatch):
     seen = []
-    monkeypatch.setattr(cli_train, "make_env", lambda scenario, partner, anchors, learners, profile="eval":
+    monkeypatch.setattr(cli_train, "make_env", lambda scenario, partner, anchors, learners, profile="eval", reward="v1":
                         seen.append(profile) or FakeParallelEnv(learners, scenario=scenario))
     for f in cli_train.default_env_fns(TrainConfig(num_envs=2, learners=("g1",), profile="train")):
         f()
@@ -108,7 +108,7 @@ def test_default_env_fns_pass_the_profile_to_every_env(monkeypatch):
 
 def test_default_env_fns_oversample_the_weighted_model(monkeypatch):
     monkeypatch.setattr(cli_train, "make_env",
-                        lambda scenario, partner, anchors, learners, profile="eval": FakeParallelEnv(learners, scenario=scenario))
+                        lambda scenario, partner, anchors, learners, profile="eval", reward="v1": FakeParallelEnv(learners, scenario=scenario))
     env = cli_train.default_env_fns(TrainConfig(num_envs=1, learners=("g1",), partner_weights={"drifter": 4}))[0]()
     models = []
     for _ in range(len(env.tasks)):

@@ -1,0 +1,43 @@
+"""`hrc-bench train --reward`: the sub-envs pay the reward version the TrainConfig names, and it is recorded."""
+import argparse
+
+import numpy as np
+import pytest
+
+from hrc_bench.errors import UnknownNameError
+from hrc_bench_agents import cli_train
+from hrc_bench_agents.common.config import TrainConfig
+
+
+def test_reward_v2_reaches_every_sub_env_and_its_terms_and_the_config():
+    cfg = TrainConfig(agent="ppo", scenarios=("HRC-S11-v0",), num_envs=2, learners=("g1",), reward="v2")
+    envs = [f() for f in cli_train.default_env_fns(cfg)]
+    try:
+        for env in envs:
+            assert env.describe()["config"]["reward"]["version"] == "v2"
+            env.reset(seed=3)
+            _, _, _, _, infos = env.step({"g1": np.zeros(11, np.float32)})
+            assert {"heading", "success", "failure"} <= set(infos["g1"]["reward_terms"])
+    finally:
+        for env in envs:
+            env.close()
+    assert TrainConfig.from_dict(cfg.to_dict()).reward == "v2"
+
+
+def test_default_reward_is_v1_and_builds_the_env_as_evaluation_does():
+    assert TrainConfig().reward == "v1"
+    assert cli_train.env_overrides("eval", "v1") is None
+    assert cli_train.env_overrides("train", "v2") == {"profile": "train", "reward": {"version": "v2"}}
+    old = {k: v for k, v in TrainConfig().to_dict().items() if k != "reward"}   # a checkpoint from before the field
+    assert TrainConfig.from_dict(old).reward == "v1"
+
+
+def test_reward_flag_is_parsed_and_an_unknown_version_refused_with_the_valid_ones():
+    parser = argparse.ArgumentParser()
+    cli_train.add_arguments(parser)
+    args = parser.parse_args(["--agent", "ppo", "--track", "100k", "--reward", "v2"])
+    assert cli_train.config_from_args(args).reward == "v2"
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--agent", "ppo", "--steps", "8", "--reward", "v9"])
+    with pytest.raises(UnknownNameError, match="valid: v1, v2"):
+        TrainConfig(reward="v9")
