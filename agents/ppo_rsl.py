@@ -37,8 +37,8 @@ from torch import nn
 from hrc_bench_agents.common.config import TrainConfig
 from hrc_bench_agents.common.policy_agent import PolicyAgent, with_shipped_checkpoints
 from hrc_bench_agents.common.rollout import EpisodeStats, VecMultiAgentEnv, make_vec_env
-from hrc_bench_agents.common.trainer import (TrainResult, atomic_save, checkpoint_due, make_checkpoint, resume_config,
-                                             seed_everything, set_rng_state)
+from hrc_bench_agents.common.trainer import (TBWriter, TrainResult, atomic_save, checkpoint_due, make_checkpoint,
+                                             resume_config, seed_everything, set_rng_state)
 
 NAME = "ppo"
 LEARNERS = ("g1",)      #: only the G1 learns; the env's partner model drives the human
@@ -161,7 +161,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
         out.mkdir(parents=True, exist_ok=True)
         log = open(out / "rsl_rl.log", "a")
         (out / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2))
-    bar = None
+    bar, writer = None, TBWriter(out)   # our per-iteration figures (training SR) beside rsl-rl's own tags
     try:
         with contextlib.redirect_stdout(log or io.StringIO()):   # rsl-rl prints its reports
             runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(out / "tb") if out else None, device="cpu")
@@ -192,6 +192,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
             info.update(env.stats.pop())
             info.update({"train/lr": alg.learning_rate, "train/iteration": result.iteration})
             result.history.append(dict(info, global_step=result.global_step))
+            writer.log(info, result.global_step)
             if bar is not None:
                 bar.update(min(cfg.batch_size, cfg.total_steps - bar.n))
             if out is not None and checkpoint_due(cfg, result.iteration, result.global_step):
@@ -210,6 +211,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
             bar.close()
         if log is not None:
             log.close()
+        writer.close()
         vec.close()
     return result
 

@@ -95,7 +95,7 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-class _Writer:
+class TBWriter:
     """TensorBoard SummaryWriter, or nothing when there is no output directory."""
 
     def __init__(self, out_dir: Path | None):
@@ -156,7 +156,7 @@ def run_training(algo_cls, name: str, cfg: TrainConfig, env_fns: list[Callable],
     if tuple(vec.agents) != tuple(cfg.learners):
         vec.close()
         raise HRCError(f"the envs expose agents {tuple(vec.agents)} but the config trains {tuple(cfg.learners)}")
-    writer = _Writer(out)
+    writer = TBWriter(out)
     buf = RolloutBuffer(cfg.rollout_steps, vec.num_envs, algo.agents, algo.obs_dim, algo.act_dim, algo.heads)
     stats = EpisodeStats(vec.num_envs)
     term_names = tuple(cfg.reward_terms)

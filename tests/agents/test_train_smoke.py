@@ -27,7 +27,13 @@ def test_agent_trains_and_improves(name, tiny_cfg, tmp_path):
     rets = [h["episode/return"] for h in res.history]
     assert np.mean(rets[-3:]) > np.mean(rets[:3]) + 0.5, rets
     assert (tmp_path / "checkpoint_last.pt").exists()
-    assert any((tmp_path / "tb").rglob("events.out.tfevents*"))
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    tags = set()
+    for f in (tmp_path / "tb").rglob("events.out.tfevents*"):   # ppo: rsl-rl's file and ours
+        ea = EventAccumulator(str(f))
+        ea.Reload()
+        tags |= set(ea.Tags()["scalars"])
+    assert {"episode/return", "episode/length", "g1/policy_loss"} <= tags, sorted(tags)
 
 
 def test_v_s_a_critic_option_trains(tiny_cfg):
