@@ -1,0 +1,51 @@
+"""The item-5 probes' own pieces (scripts/probe_force_observability.py, scripts/probe_exploration_noise.py)."""
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+
+import probe_exploration_noise as noise  # noqa: E402
+import probe_force_observability as force  # noqa: E402
+
+
+def test_ridge_recovers_a_linear_target_on_held_out_rows_and_r2_scores_it():
+    rng = np.random.default_rng(0)
+    X = rng.standard_normal((400, 6))
+    y = X @ np.array([2.0, -1.0, 0.0, 0.5, 0.0, 0.0]) + 0.05 * rng.standard_normal(400)
+    p, lam = force.ridge(X[:300], y[:300], X[300:], np.arange(300) // 30)
+    assert force.r2(y[300:], p) > 0.99 and lam in (0.1, 1.0, 10.0, 100.0, 1000.0)
+    assert force.r2(y[300:], np.full(100, y[300:].mean())) == 0.0       # the mean predicts nothing
+
+
+def test_ridge_finds_nothing_in_noise():
+    rng = np.random.default_rng(1)
+    X, y = rng.standard_normal((400, 6)), rng.standard_normal(400)
+    p, _ = force.ridge(X[:300], y[:300], X[300:], np.arange(300) // 30)
+    assert force.r2(y[300:], p) < 0.1
+
+
+def test_force_recorder_acts_as_robot_script_and_records_the_privileged_force():
+    rec, obs = force.ForceRecorder(), np.arange(210, dtype=np.float32)
+    force.TRACE.clear()
+    rec.reset(0)
+    assert np.all(rec.act({"g1": obs})["g1"] == 0) and force.TRACE == []   # no state yet: nothing recorded
+    rec.observe_privileged({"internal_force": -7.5, "partner_intent": None})
+    a = rec.act({"g1": obs})["g1"]
+    assert a.shape == (11,) and np.all(a == 0)
+    assert force.TRACE[-1]["force"] == -7.5 and force.TRACE[-1]["intent"] is None
+    assert np.array_equal(force.TRACE[-1]["obs"], obs)
+
+
+def test_noise_only_is_seeded_per_episode_clipped_and_of_the_given_scale():
+    agent = noise.noise_only("0.2")
+    agent.reset(5)
+    first = [agent.act({})["g1"] for _ in range(3)]
+    agent.reset(5)
+    assert all(np.array_equal(a, b) for a, b in zip(first, [agent.act({})["g1"] for _ in range(3)]))
+    agent.reset(6)
+    draws = np.stack([agent.act({})["g1"] for _ in range(2000)])
+    assert draws.shape == (2000, 11) and abs(draws.std() - 0.2) < 0.01
+    big = noise.NoiseOnly(5.0)
+    assert np.abs(np.stack([big.act({})["g1"] for _ in range(50)])).max() <= 1.0
