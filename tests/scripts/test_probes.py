@@ -49,3 +49,14 @@ def test_noise_only_is_seeded_per_episode_clipped_and_of_the_given_scale():
     assert draws.shape == (2000, 11) and abs(draws.std() - 0.2) < 0.01
     big = noise.NoiseOnly(5.0)
     assert np.abs(np.stack([big.act({})["g1"] for _ in range(50)])).max() <= 1.0
+
+
+def test_noise_on_one_channel_group_leaves_the_others_at_zero():
+    agent = noise.noise_only("0.3@wrists")
+    agent.reset(1)
+    a = np.stack([agent.act({})["g1"] for _ in range(20)])
+    assert np.all(a[:, :5] == 0) and np.all(np.abs(a[:, 5:]).sum(0) > 0)
+    base = noise.noise_only("0.3@base")
+    base.reset(1)
+    b = np.stack([base.act({})["g1"] for _ in range(20)])
+    assert np.all(b[:, 3:] == 0) and np.all(np.abs(b[:, :3]).sum(0) > 0)
