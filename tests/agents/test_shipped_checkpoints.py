@@ -8,6 +8,7 @@ from hrc_bench.evaluation.episode import default_checkpoint, load_agent
 from hrc_bench_agents.common.policy_agent import CHECKPOINTS
 
 SHIPPED = sorted(CHECKPOINTS.glob("*.pt"))
+TRACKED = sorted(CHECKPOINTS.glob("*/*.pt"))     # checkpoints/<track>/<agent>-s<seed>.pt
 
 
 def test_there_are_shipped_checkpoints_and_each_is_named_agent_seed():
@@ -27,6 +28,19 @@ def test_default_checkpoint_resolves_and_loads_trained_weights(path):
     agent = load_agent(name, ck)
     assert not agent.config["untrained"] and agent.config["global_step"] > 0
     assert agent.config["train_config"]["seed"] == int(seed) and agent.controls == ("g1",)
+
+
+@pytest.mark.parametrize("path", TRACKED, ids=[f"{p.parent.name}-{p.stem}" for p in TRACKED])
+def test_each_committed_track_checkpoint_resolves_by_track_and_was_trained_on_its_budget(path):
+    from hrc_bench.evaluation import tracks
+    name, seed = re.fullmatch(r"(.+)-s(\d+)\.pt", path.name).groups()
+    track = path.parent.name
+    assert track in tracks.TRACKS, f"{path}: folder {track!r} is no track; tracks: {list(tracks.TRACKS)}"
+    assert default_checkpoint(name, int(seed), track) == str(path.resolve())
+    assert (path.parent / f"{path.stem}.config.json").is_file(), f"{path} has no config.json beside it"
+    cfg = load_agent(name, str(path)).config
+    assert cfg["train_config"]["track"] == track and cfg["train_config"]["seed"] == int(seed)
+    assert cfg["global_step"] >= tracks.TRACKS[track].env_steps and not cfg["untrained"]
 
 
 def test_no_shipped_checkpoint_means_none():
