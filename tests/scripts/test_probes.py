@@ -60,3 +60,16 @@ def test_noise_on_one_channel_group_leaves_the_others_at_zero():
     base.reset(1)
     b = np.stack([base.act({})["g1"] for _ in range(20)])
     assert np.all(b[:, 3:] == 0) and np.all(np.abs(b[:, :3]).sum(0) > 0)
+
+
+def test_force_feedback_walks_toward_a_partner_it_pulls_and_away_from_one_it_squeezes():
+    import probe_force_feedback as ff
+    agent = ff.ForceFeedback(b=100.0, deadband=2.0, v_max=0.2)
+    axis = np.array([1.0, 0.0])                            # the human's grasp lies ahead of the G1's
+    assert np.allclose(agent.velocity(-12.0, axis), [0.1, 0.0])     # pulled apart: toward the human
+    assert np.allclose(agent.velocity(12.0, axis), [-0.1, 0.0])     # squeezed: away from it
+    assert np.allclose(agent.velocity(1.5, axis), 0.0)               # within the deadband: nothing
+    assert np.allclose(agent.velocity(-500.0, axis), [0.2, 0.0])    # at most v_max
+    agent.observe_privileged({"internal_force": -12.0, "grasp_axis": np.array([0.0, 1.0])})
+    a = agent.act({})["g1"]
+    assert a.shape == (11,) and np.isclose(a[1], 0.1 / 0.20) and np.all(a[[0, *range(2, 11)]] == 0)

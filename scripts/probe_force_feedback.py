@@ -1,0 +1,116 @@
+"""Item-5 probe (#17): does easing off the internal force win episodes robot-script loses to partners letting go?
+
+    python scripts/probe_force_feedback.py                       # the curve's 63 test-id episodes, b = 100, 50
+    python scripts/probe_force_feedback.py --gains 100 --split train --episodes 7
+
+Drops and releases, partners letting go when the internal force through the object stays above their
+tolerance, are most of robot-script's protocol-v2 losses (152 of 232 on test-id). This probe adds one
+admittance term to the nominal controller: the G1 walks along the grasp axis so as to relieve the force,
+
+    v = −sign(F) · max(|F| − deadband, 0) / b · axis,   |v| ≤ v_max,   a_{vx,vy} = v / M_{vx,vy},
+
+with F [N] the internal force of the last policy period (> 0 the two push against each other, < 0 they pull
+apart) and ``axis`` the unit line from the G1's grasp to the human's, both read from the env's privileged
+state (env/readout.py); every other channel is 0. It reads only the force and the axis, which the G1's
+observation holds too, linearly (scripts/probe_force_observability.py: R² 0.87): if it wins nothing, no
+observation-only policy wins those episodes by easing off, and if it does, the headroom is within a
+contestant's reach. It prints wins, failures by cause and the exact McNemar test against a = 0 on the same
+episodes. A diagnostic, not an agent; docs/TRAINING.md reports what it showed.
+"""
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+from probe_drifters import play     # scripts/ is on sys.path when this file runs as a script
+
+from hrc_bench.evaluation.manifest import build_manifest
+from hrc_bench.evaluation.stats import mcnemar_exact
+from hrc_bench.task.action import ActionConfig
+
+M = np.asarray(ActionConfig().scale, dtype=np.float64)
+
+
+class ForceFeedback:
+    """Admittance on the privileged internal force along the grasp axis (module docstring)."""
+
+    id = "force-feedback-probe"
+    controls = ("g1",)
+    privileged = True
+
+    def __init__(self, b: float = 100.0, deadband: float = 2.0, v_max: float = 0.2):
+        self.b, self.deadband, self.v_max = float(b), float(deadband), float(v_max)
+        self.config = {"b_n_s_m": self.b, "deadband_n": self.deadband, "v_max_m_s": self.v_max}
+        self.state: dict | None = None
+
+    def reset(self, seed: int) -> None:
+        self.state = None
+
+    def observe_partner(self, partner: dict) -> None:
+        pass
+
+    def observe_privileged(self, state: dict | None) -> None:
+        self.state = state
+
+    def velocity(self, force: float, axis) -> np.ndarray:
+        """The planar velocity [m/s] (G1 heading frame) that relieves ``force`` [N] along unit ``axis``."""
+        excess = max(abs(force) - self.deadband, 0.0)
+        speed = min(excess / self.b, self.v_max)
+        return -np.sign(force) * speed * np.asarray(axis, dtype=np.float64)[:2]
+
+    def act(self, observations: dict) -> dict:
+        a = np.zeros(11, dtype=np.float64)
+        if self.state is not None:
+            v = self.velocity(float(self.state["internal_force"]), self.state["grasp_axis"])
+            a[:2] = np.clip(v / M[:2], -1.0, 1.0)
+        return {"g1": a.astype(np.float32)}
+
+
+def force_feedback(checkpoint: str | None = None, **kwargs) -> ForceFeedback:
+    """Agent factory for ``EpisodeWorker("__main__:force_feedback", checkpoint=B)`` (b [N·s/m] as a string)."""
+    return ForceFeedback(b=float(checkpoint or 100.0))
+
+
+def committed_baseline(specs: list, split: str) -> list[dict] | None:
+    """robot-script's episodes of ``specs`` from its committed record of ``split`` (it is deterministic: the
+    README's one-block check replays them identically), or None when a spec is not in it."""
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "leaderboard" / "results" / f"robot-script-v0__oracle__{split}.json"
+    if not path.is_file():
+        return None
+    import json
+    done = {(e["scenario_id"], e["episode"]): e for e in json.loads(path.read_text())["episodes"]}
+    eps = [done.get((s.scenario_id, s.episode)) for s in specs]
+    return None if any(e is None or e["partner_id"] != s.partner_id for e, s in zip(eps, specs)) else eps
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenarios", default="all")
+    ap.add_argument("--split", default="test-id", help="protocol-v2 split (default test-id)")
+    ap.add_argument("--episodes", type=int, default=7, help="episodes per scenario (default 7: the curve's block)")
+    ap.add_argument("--gains", default="100,50", help="comma list of admittance dampings b [N·s/m]")
+    args = ap.parse_args(argv)
+    specs = build_manifest(args.scenarios, split=args.split, episodes_per_scenario=args.episodes, protocol="v2")
+    runs = {"robot-script (a = 0)": committed_baseline(specs, args.split) or play("robot-script", specs, "robot-script")}
+    for b in args.gains.split(","):
+        runs[f"force feedback, b = {float(b):g} N·s/m"] = play("__main__:force_feedback", specs, f"b {b}", b)
+    base = [bool(e["success"]) for e in runs["robot-script (a = 0)"]]
+    print(f"\n{len(specs)} protocol-v2 {args.split} episodes ({args.episodes} per scenario)\n")
+    print("| policy | wins | failures | b / c against a = 0 | McNemar p |")
+    print("|---|---|---|---|---|")
+    for name, eps in runs.items():
+        won = [bool(e["success"]) for e in eps]
+        causes: dict[str, int] = {}
+        for e in eps:
+            if not e["success"]:
+                causes[e["failure"]] = causes.get(e["failure"], 0) + 1
+        m = mcnemar_exact(won, base)
+        test = "— | —" if name.startswith("robot-script") else f"{m.b} / {m.c} | {m.p:.3g}"
+        print(f"| {name} | {sum(won)}/{len(won)} | "
+              f"{', '.join(f'{k} {v}' for k, v in sorted(causes.items())) or '—'} | {test} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
