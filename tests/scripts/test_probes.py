@@ -73,3 +73,17 @@ def test_force_feedback_walks_toward_a_partner_it_pulls_and_away_from_one_it_squ
     agent.observe_privileged({"internal_force": -12.0, "grasp_axis": np.array([0.0, 1.0])})
     a = agent.act({})["g1"]
     assert a.shape == (11,) and np.isclose(a[1], 0.1 / 0.20) and np.all(a[[0, *range(2, 11)]] == 0)
+
+
+def test_slowing_down_keeps_less_of_the_nominal_command_the_harder_the_force_changing_gradually():
+    import probe_force_feedback as ff
+    agent = ff.force_feedback("0.05@slow")
+    assert agent.mode == "slow" and agent.share == 1.0
+    assert agent.slow_share(1.0) == 1.0                      # within the deadband
+    assert np.isclose(agent.slow_share(12.0), 0.8)            # target 0.5, at most 0.2 per step
+    assert np.isclose(agent.slow_share(12.0), 0.6) and np.isclose(agent.slow_share(12.0), 0.5)
+    assert np.isclose(agent.slow_share(100.0), 0.3)           # s_min
+    agent.reset(0)
+    agent.observe_privileged({"internal_force": 12.0, "g1_nominal": np.r_[0.3, 0.0, 0.2, np.zeros(8)]})
+    a = agent.act({})["g1"]
+    assert np.isclose(a[0], -0.2 * 0.3 / 0.30) and np.isclose(a[2], -0.2 * 0.2 / 0.40) and np.all(a[3:] == 0)
