@@ -109,22 +109,22 @@ def curve(run: str | Path, episodes: int = 7, workers: int = 2, baseline: str | 
 
 
 def plot(curves: list[dict], path: str | Path) -> None:
-    """SR against env steps for every curve (partner-resampling 95 % bars), one colour per agent; the
-    baseline's SR on the same episodes as a dashed line."""
+    """SR against env steps for every curve (partner-resampling 95 % bars), one colour and legend entry per
+    run, named by its folder (two recipes of one agent and seed stay apart); the baseline's SR on the same
+    episodes as a dashed line."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4.2))
-    colours = {}
-    for c in curves:
-        col = colours.setdefault(c["agent"], f"C{len(colours)}")
+    for k, c in enumerate(curves):
+        col = f"C{k}"
         xs = [p["global_step"] for p in c["points"]]
         ys = [100 * p["sr"] for p in c["points"]]
         err = [[100 * (p["sr"] - p["partner_bootstrap"][0]) for p in c["points"]],
                [100 * (p["partner_bootstrap"][1] - p["sr"]) for p in c["points"]]]
         ax.errorbar(xs, ys, yerr=err, color=col, marker="o", capsize=3, alpha=0.85,
-                    label=f"{c['agent']} seed {c['seed']}")
+                    label=f"{Path(c['run']).name} ({c['agent']} seed {c['seed']})")
     base = [p["vs_baseline"]["baseline_sr"] for c in curves for p in c["points"] if p.get("vs_baseline")]
     if base:
         ax.axhline(100 * base[0], color="k", ls="--", lw=1, label=f"{curves[0]['baseline']['agent']}, same episodes")
