@@ -71,6 +71,27 @@ def play(agent_ref: str, specs: list, label: str, checkpoint: str | None = None)
     return out
 
 
+def paired_table(runs: dict[str, list[dict]], base: str, steps: bool = False) -> str:
+    """A markdown table of each policy's wins, (mean steps,) failures by cause and the exact McNemar test
+    against policy ``base`` on the same episodes; ``runs`` maps a policy's name to its episodes, in one order."""
+    from hrc_bench.evaluation.stats import mcnemar_exact
+    ref = [bool(e["success"]) for e in runs[base]]
+    lines = ["| policy | wins | " + ("mean steps | " if steps else "") + "failures | b / c against a = 0 | McNemar p |",
+             "|---|---|" + ("---|" if steps else "") + "---|---|---|"]
+    for name, eps in runs.items():
+        won = [bool(e["success"]) for e in eps]
+        causes = defaultdict(int)
+        for e in eps:
+            if not e["success"]:
+                causes[e["failure"]] += 1
+        m = mcnemar_exact(won, ref)
+        test = "— | —" if name == base else f"{m.b} / {m.c} | {m.p:.3g}"
+        mean_steps = f"{np.mean([e['steps'] for e in eps]):.1f} | " if steps else ""
+        lines.append(f"| {name} | {sum(won)}/{len(won)} | {mean_steps}"
+                     f"{', '.join(f'{k} {v}' for k, v in sorted(causes.items())) or '—'} | {test} |")
+    return "\n".join(lines)
+
+
 def lateral_slope(agent_ref: str, checkpoint: str | None, shifts=(-0.3, -0.15, 0.0, 0.15, 0.3)) -> list[float]:
     """The G1's deterministic a_vy when every anchor of one real S11 observation (after 2 s at a = 0, the
     default partner) is shifted sideways by each of ``shifts`` [m]; lateral-hold's slope is gain / 0.2 m."""

@@ -19,10 +19,9 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from probe_drifters import play     # scripts/ is on sys.path when this file runs as a script
+from probe_drifters import paired_table, play     # scripts/ is on sys.path when this file runs as a script
 
 from hrc_bench.evaluation.manifest import build_manifest
-from hrc_bench.evaluation.stats import mcnemar_exact
 
 
 GROUPS = {"all": tuple(range(11)), "base": (0, 1, 2), "posture": (3, 4), "wrists": tuple(range(5, 11))}
@@ -69,21 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         sigma, _, group = item.partition("@")
         name = f"noise-only, σ = {float(sigma):g}" + (f" on {group}" if group else "")
         runs[name] = play("__main__:noise_only", specs, name, item)
-    base = [bool(e["success"]) for e in runs["robot-script (a = 0)"]]
     print(f"\n{len(specs)} protocol-v2 {args.split} episodes ({args.episodes} per scenario)\n")
-    print("| policy | wins | mean steps | failures | b / c against a = 0 | McNemar p |")
-    print("|---|---|---|---|---|---|")
-    for name, eps in runs.items():
-        won = [bool(e["success"]) for e in eps]
-        causes: dict[str, int] = {}
-        for e in eps:
-            if not e["success"]:
-                causes[e["failure"]] = causes.get(e["failure"], 0) + 1
-        m = mcnemar_exact(won, base)
-        test = "—" if name.startswith("robot-script") else f"{m.b} / {m.c} | {m.p:.3g}"
-        print(f"| {name} | {sum(won)}/{len(won)} | {np.mean([e['steps'] for e in eps]):.1f} | "
-              f"{', '.join(f'{k} {v}' for k, v in sorted(causes.items())) or '—'} | {test}"
-              + (" | —" if name.startswith("robot-script") else "") + " |")
+    print(paired_table(runs, "robot-script (a = 0)", steps=True))
     return 0
 
 

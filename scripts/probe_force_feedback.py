@@ -28,10 +28,9 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from probe_drifters import play     # scripts/ is on sys.path when this file runs as a script
+from probe_drifters import paired_table, play     # scripts/ is on sys.path when this file runs as a script
 
 from hrc_bench.evaluation.manifest import build_manifest
-from hrc_bench.evaluation.stats import mcnemar_exact
 from hrc_bench.task.action import ActionConfig
 
 M = np.asarray(ActionConfig().scale, dtype=np.float64)
@@ -125,20 +124,8 @@ def main(argv: list[str] | None = None) -> int:
             runs[f"slowing down, k = {float(g):g} /N"] = play("__main__:force_feedback", specs, f"k {g}", f"{g}@slow")
         else:
             runs[f"force feedback, b = {float(g):g} N·s/m"] = play("__main__:force_feedback", specs, f"b {g}", g)
-    base = [bool(e["success"]) for e in runs["robot-script (a = 0)"]]
     print(f"\n{len(specs)} protocol-v2 {args.split} episodes ({args.episodes} per scenario)\n")
-    print("| policy | wins | failures | b / c against a = 0 | McNemar p |")
-    print("|---|---|---|---|---|")
-    for name, eps in runs.items():
-        won = [bool(e["success"]) for e in eps]
-        causes: dict[str, int] = {}
-        for e in eps:
-            if not e["success"]:
-                causes[e["failure"]] = causes.get(e["failure"], 0) + 1
-        m = mcnemar_exact(won, base)
-        test = "— | —" if name.startswith("robot-script") else f"{m.b} / {m.c} | {m.p:.3g}"
-        print(f"| {name} | {sum(won)}/{len(won)} | "
-              f"{', '.join(f'{k} {v}' for k, v in sorted(causes.items())) or '—'} | {test} |")
+    print(paired_table(runs, "robot-script (a = 0)"))
     return 0
 
 

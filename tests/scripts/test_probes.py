@@ -87,3 +87,13 @@ def test_slowing_down_keeps_less_of_the_nominal_command_the_harder_the_force_cha
     agent.observe_privileged({"internal_force": 12.0, "g1_nominal": np.r_[0.3, 0.0, 0.2, np.zeros(8)]})
     a = agent.act({})["g1"]
     assert np.isclose(a[0], -0.2 * 0.3 / 0.30) and np.isclose(a[2], -0.2 * 0.2 / 0.40) and np.all(a[3:] == 0)
+
+
+def test_paired_table_counts_wins_causes_and_the_discordant_pairs_against_the_base():
+    import probe_drifters
+    ep = lambda ok, cause=None, steps=10: {"success": ok, "failure": cause, "steps": steps}  # noqa: E731
+    runs = {"a = 0": [ep(True), ep(True), ep(False, "drop")],
+            "rule": [ep(True), ep(False, "balance", 4), ep(True, steps=20)]}
+    table = probe_drifters.paired_table(runs, "a = 0", steps=True).splitlines()
+    assert table[2] == "| a = 0 | 2/3 | 10.0 | drop 1 | — | — |"
+    assert table[3].startswith("| rule | 2/3 | 11.3 | balance 1 | 1 / 1 | 1 |")
