@@ -568,14 +568,16 @@ def stats_v2(recs: list[dict]) -> dict:
 
 
 IQM_HEAD = ["Agent", "Seeds", "Scenarios", "IQM SR", "Per seed (SR %)"]
-RECORDS_HEAD = ["Record", "Agent", "Train seed", "Anchors", "Episodes", "SR", "Γ (s)",
+RECORDS_HEAD = ["Record", "Agent", "Train seed", "Track", "Anchors", "Episodes", "SR", "Γ (s)",
                 "Failures: timeout / collision / balance / other", "Commit", "Behaviour"]
 
 
 def record_rows(records: list[tuple[str, dict]], kept: list[dict]) -> list[list[str]]:
     """One row per record, the provenance of every pooled figure: ``records`` is ``[(path, record)]``, ``kept``
     the records the tables use (:func:`_dedupe`); any other is marked ``(superseded)``: a newer one of the same
-    agent, anchors and training seed replaces it.
+    agent, anchors, training seed and track replaces it. Track: the training track of a learned record
+    (hrc_bench/evaluation/tracks.py), ``--`` for one trained outside any track and for an agent that does not
+    learn.
 
     Failures split by cause (``other`` = errors and any cause that is not one of the three); the commit is
     the short ``package.git_commit`` (``*`` when the checkout was dirty), the engine the short
@@ -594,10 +596,16 @@ def record_rows(records: list[tuple[str, dict]], kept: list[dict]) -> list[list[
         causes = [f.pop(k, 0) for k in ("timeout", "collision", "balance")] + [sum(f.values())]
         commit = (pkg.get("git_commit") or "--")[:8] + ("*" if pkg.get("git_dirty") else "")
         rows.append([f"`{esc(path)}`" + ("" if id(r) in used else " (superseded)"), esc(r["agent"]["id"]),
-                     "--" if seed is None else esc(seed), esc(r["anchors"]), str(o["n"]), _sr_cell(o),
+                     "--" if seed is None else esc(seed), _track_cell(r), esc(r["anchors"]), str(o["n"]), _sr_cell(o),
                      _ms_cell(o["gamma_mean"], o["gamma_std"]), " / ".join(map(str, causes)), esc(commit),
                      esc((pkg.get("behaviour_digest") or "--")[:12])])
     return rows
+
+
+def _track_cell(r: dict) -> str:
+    from hrc_bench.evaluation import tracks
+    t = r["agent"].get("track")
+    return "--" if t in (None, tracks.UNTRAINED) else esc(t)
 
 
 FAILURE_REPLAY = "{scenario}-failure.json.gz"

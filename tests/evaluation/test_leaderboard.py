@@ -259,9 +259,9 @@ def test_records_table_lists_each_record_with_its_provenance(tmp_path):
     assert [r.split(" | ")[0] for r in rows] == ["| `results/script.json`", "| `results/happo-new.json`",
                                                  "| `results/happo-old.json` (superseded)"]
     cells = [c.strip() for c in rows[1].strip("|").split("|")]
-    assert cells[1:6] == ["happo-v0", "0", "oracle", "20", "70.0 [48.1, 85.5]"]
-    assert cells[7] == "6 / 0 / 0 / 0" and cells[8] == "abcdef01*"
-    assert cells[9] == new["package"]["behaviour_digest"][:12]
+    assert cells[1:7] == ["happo-v0", "0", "--", "oracle", "20", "70.0 [48.1, 85.5]"]
+    assert cells[8] == "6 / 0 / 0 / 0" and cells[9] == "abcdef01*"
+    assert cells[10] == new["package"]["behaviour_digest"][:12]
     assert "<h2>Records</h2>" in rep.html.read_text() and "<code>results/happo-old.json</code> (superseded)" in rep.html.read_text()
 
 
@@ -475,6 +475,9 @@ def test_each_training_track_has_its_own_table_and_budgets_never_mix(tmp_path):
     assert "mappo-v0" in sec_1m.split("### ")[0] and "happo-v0" not in sec_1m.split("### ")[0]
     html = (tmp_path / "index.html").read_text()
     assert "Track 100k" in html and "Track 1M" in html
+    rows = {line.split(" | ")[1]: [c.strip() for c in line.strip("|").split("|")]
+            for line in md.split("## Records")[1].split("\n## ")[0].splitlines() if line.startswith("| `")}
+    assert [rows[a][3] for a in ("robot-script-v0", "happo-v0", "mappo-v0", "ippo-v0")] == ["--", "100k", "1M", "--"]
 
 
 def test_cognition_track_pairs_each_provider_with_the_same_agents_oracle_episodes(tmp_path):
