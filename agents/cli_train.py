@@ -12,7 +12,7 @@ import importlib
 import sys
 import time
 
-from hrc_bench.task.reward import VERSIONS as REWARD_VERSIONS
+from hrc_bench.task.reward import VERSIONS as REWARD_VERSIONS, RewardConfig
 from hrc_bench_agents.common.config import BACKENDS, SCENARIOS, TrainConfig
 
 
@@ -37,17 +37,17 @@ def learners_of(module) -> tuple[str, ...]:
     return tuple(getattr(module, "LEARNERS", ("g1", "human")))
 
 
-def env_overrides(profile: str = "eval", reward: str = "v1") -> dict | None:
+def env_overrides(profile: str = "eval", reward: str = RewardConfig.version) -> dict | None:
     """The EnvConfig overrides of a training env: its fidelity ``profile`` and ``reward`` version (None when
-    both are the defaults, so that a default env is built exactly as for evaluation)."""
+    both are the env's defaults, so that a default env is built exactly as for evaluation)."""
     out = {} if profile == "eval" else {"profile": profile}
-    if reward != "v1":
+    if reward != RewardConfig.version:
         out["reward"] = {"version": reward}
     return out or None
 
 
 def make_env(scenario: str, partner: dict, anchors: str, learners: tuple[str, ...], profile: str = "eval",
-             reward: str = "v1"):
+             reward: str = RewardConfig.version):
     """One env of one scenario and train partner, of fidelity ``profile`` and reward version ``reward``
     (module-level so that it pickles for any start method)."""
     import hrc_bench
@@ -69,7 +69,7 @@ class TaskCycleEnv:
     metadata = {"name": "hrc_bench_task_cycle_v0"}
 
     def __init__(self, tasks: list, offset: int, stride: int, anchors: str, learners: tuple[str, ...],
-                 profile: str = "eval", reward: str = "v1"):
+                 profile: str = "eval", reward: str = RewardConfig.version):
         if not tasks:
             raise ValueError("TaskCycleEnv needs at least one (scenario, partner) task")
         self.tasks, self.offset, self.stride = list(tasks), int(offset), max(int(stride), 1)

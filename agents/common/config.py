@@ -12,6 +12,7 @@ import json
 from dataclasses import dataclass, field
 
 from hrc_bench.errors import UnknownNameError
+from hrc_bench.task.reward import VERSIONS as REWARD_VERSIONS, RewardConfig
 
 def registered_scenarios() -> tuple[str, ...]:
     """Every registered scenario id (entry-point group ``hrc_bench.scenarios``), in name order."""
@@ -64,7 +65,7 @@ class TrainConfig:
     reward_terms: tuple[str, ...] = ("progress", "tilt", "drop")  #: PCGrad's conflicting objectives
     anchors: str = "oracle"                   #: anchor provider of the default env factory
     profile: str = "eval"                     #: fidelity profile of the sub-envs (hrc_bench.env.config.PROFILES)
-    reward: str = "v1"                        #: reward version of the sub-envs (hrc_bench/task/reward.py VERSIONS):
+    reward: str = RewardConfig.version        #: reward version of the sub-envs (hrc_bench/task/reward.py VERSIONS):
     #: "v1" the paper's progress/tilt/drop, "v2" adds heading, success and failure terms; a track may tune it
     partner_weights: dict = field(default_factory=dict)  #: train-partner model -> times each of its partners
     #: appears in the task cycle (absent: 1); over-samples hard partners. Needs a scripted partner (ppo).
@@ -86,9 +87,8 @@ class TrainConfig:
         from hrc_bench.env.config import PROFILES
         if self.profile not in PROFILES:
             raise UnknownNameError("fidelity profile", self.profile, PROFILES)
-        from hrc_bench.task.reward import VERSIONS
-        if self.reward not in VERSIONS:
-            raise UnknownNameError("reward version", self.reward, VERSIONS)
+        if self.reward not in REWARD_VERSIONS:
+            raise UnknownNameError("reward version", self.reward, REWARD_VERSIONS)
         if self.partner_protocol not in ("v1", "v2"):
             raise UnknownNameError("train partner protocol", self.partner_protocol, ("v1", "v2"))
         if self.track is not None:

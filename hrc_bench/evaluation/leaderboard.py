@@ -603,9 +603,9 @@ def record_rows(records: list[tuple[str, dict]], kept: list[dict]) -> list[list[
 
 
 def _track_cell(r: dict) -> str:
-    from hrc_bench.evaluation import tracks
-    t = r["agent"].get("track")
-    return "--" if t in (None, tracks.UNTRAINED) else esc(t)
+    from hrc_bench.evaluation.tracks import trained_on
+    t = trained_on(r["agent"])
+    return "--" if t is None else esc(t)
 
 
 FAILURE_REPLAY = "{scenario}-failure.json.gz"

@@ -28,12 +28,13 @@ def record_name(rec: dict) -> str:
     an untracked one), the training seed of a learned agent, and the scenarios when the record covers only
     some of the registered ones."""
     from hrc_bench import plugins
-    from hrc_bench.evaluation.tracks import UNTRAINED
+    from hrc_bench.evaluation.tracks import trained_on
     parts = [rec["agent"]["id"], rec["anchors"]]
     if rec["split"] != "test":
         parts.append(rec["split"])
-    if rec["agent"].get("track") not in (None, UNTRAINED):
-        parts.append(f"track{rec['agent']['track']}")
+    track = trained_on(rec["agent"])
+    if track:
+        parts.append(f"track{track}")
     seed = rec["agent"].get("train_seed")
     if seed is not None:
         parts.append(f"seed{seed}")

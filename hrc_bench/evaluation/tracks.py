@@ -69,3 +69,10 @@ def of_agent(learned: bool, config: dict | None) -> str | None:
     train = (config or {}).get("train_config") or {}
     track = train.get("track")
     return str(track) if track else None
+
+
+def trained_on(agent: dict) -> str | None:
+    """The track a record's ``agent`` block was trained on, or None: outside any track, or an agent that
+    does not learn (:data:`UNTRAINED`)."""
+    track = agent.get("track")
+    return None if track in (None, UNTRAINED) else str(track)
