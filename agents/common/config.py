@@ -52,7 +52,7 @@ class TrainConfig:
     clip: float = 0.2                         #: PPO ratio clip ε
     value_coef: float = 0.5                   #: weight of the value loss
     hidden: tuple[int, ...] = (256, 256, 128)  #: hidden layers of every MLP (ReLU)
-    init_log_std: float = -1.6                #: initial log-std of the Gaussian actors (state-independent; σ ≈ 0.2: −0.5 cut training SR to 5–15 %, docs/TRAINING.md)
+    init_log_std: float = -3.0                #: initial log-std of the Gaussian actors (state-independent; σ ≈ 0.05: σ ≈ 0.2 noise alone loses most protocol-v2 train episodes, docs/TRAINING.md item 5)
     critic: str = "V(s)"                      #: centralized critic: "V(s)" (default) or the paper's "V(s,a)"
     value_norm: bool = True                   #: running mean/std normalisation of value targets
     normalize_advantage: bool = True          #: standardise advantages over the whole batch
