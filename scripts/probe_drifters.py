@@ -76,7 +76,7 @@ def paired_table(runs: dict[str, list[dict]], base: str, steps: bool = False) ->
     against policy ``base`` on the same episodes; ``runs`` maps a policy's name to its episodes, in one order."""
     from hrc_bench.evaluation.stats import mcnemar_exact
     ref = [bool(e["success"]) for e in runs[base]]
-    lines = ["| policy | wins | " + ("mean steps | " if steps else "") + "failures | b / c against a = 0 | McNemar p |",
+    lines = ["| policy | wins | " + ("mean steps | " if steps else "") + f"failures | b / c against {base} | McNemar p |",
              "|---|---|" + ("---|" if steps else "") + "---|---|---|"]
     for name, eps in runs.items():
         won = [bool(e["success"]) for e in eps]

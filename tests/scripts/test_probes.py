@@ -97,3 +97,30 @@ def test_paired_table_counts_wins_causes_and_the_discordant_pairs_against_the_ba
     table = probe_drifters.paired_table(runs, "a = 0", steps=True).splitlines()
     assert table[2] == "| a = 0 | 2/3 | 10.0 | drop 1 | — | — |"
     assert table[3].startswith("| rule | 2/3 | 11.3 | balance 1 | 1 / 1 | 1 |")
+
+
+def test_training_baseline_plays_the_train_tasks_a_track_run_meets_first():
+    """The probe's 63 episodes are the first 63 (scenario, partner) tasks of a track run's task cycle."""
+    from hrc_bench.evaluation.manifest import build_manifest_v2
+    from hrc_bench_agents.cli_train import v2_training_tasks
+    from hrc_bench_agents.common.config import SCENARIOS
+    specs = sorted(build_manifest_v2("all", "train", 7), key=lambda s: (s.episode, s.scenario_id))
+    tasks = v2_training_tasks(tuple(SCENARIOS), ("g1",))
+    assert len(specs) == 63 and [(s.scenario_id, s.partner) for s in specs] == tasks[:63]
+
+
+def test_training_baseline_names_its_valid_conditions():
+    import pytest
+
+    import probe_training_baseline as tb
+    with pytest.raises(SystemExit, match="valid: eval-perturbed, eval-unperturbed, train-unperturbed"):
+        tb.main(["--conditions", "train-perturbed"])
+
+
+def test_training_baseline_episode_ends_with_an_outcome_in_the_train_profile():
+    import probe_training_baseline as tb
+    from hrc_bench.evaluation.manifest import build_manifest_v2
+    spec = build_manifest_v2("S31", "train", 7)[0]
+    e = tb.play_env(spec, "train", perturbed=False)
+    assert e["steps"] > 0 and isinstance(e["success"], bool)
+    assert (e["failure"] is None) == e["success"]

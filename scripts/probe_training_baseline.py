@@ -1,0 +1,89 @@
+"""Item-5 probe (#17): what does a = 0 (robot-script) win in the env a track run trains in?
+
+    python scripts/probe_training_baseline.py                      # the first train block, three conditions
+    python scripts/probe_training_baseline.py --sigma 0.05         # with a training rollout's noise
+
+A track run's training SR (TensorBoard ``episode/success_rate``) has no baseline of its own: the σ ≈ 0.05 run
+logs 43–51 % while robot-script wins 45 of the first 63 protocol-v2 train episodes in the evaluation. The
+training env differs from an evaluation episode in two ways (agents/cli_train.py ``TaskCycleEnv``): it is
+built in the ``train`` fidelity profile, and it is reset without the manifest's start perturbation. This
+probe plays the first block of the train tasks (7 per scenario, one per partner model: the same 63
+(scenario, partner) draws that ``cli_train.v2_training_tasks`` puts first) with a = 0, or a = clip(σ·ε,
+−1, 1), under three conditions, every one with the episode's manifest seed so that all are paired:
+
+- ``eval-perturbed``: the evaluation's episode (eval profile, the manifest's start perturbation);
+- ``eval-unperturbed``: the eval profile, reset as training resets;
+- ``train-unperturbed``: what a training rollout meets at a = 0.
+
+It prints wins, mean steps, failures by cause and the exact McNemar test of each condition against the
+first. A diagnostic, not an agent; docs/TRAINING.md reports what it showed.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+from probe_drifters import paired_table     # scripts/ is on sys.path when this file runs as a script
+
+from hrc_bench.evaluation.manifest import build_manifest_v2
+from hrc_bench_agents.cli_train import make_env
+
+CONDITIONS = {"eval-perturbed": ("eval", True), "eval-unperturbed": ("eval", False),
+              "train-unperturbed": ("train", False)}
+"""name: (fidelity profile, whether the reset takes the manifest's start perturbation)."""
+
+
+def play_env(spec, profile: str, perturbed: bool, sigma: float = 0.0) -> dict:
+    """One episode of ``spec`` in the training env (``cli_train.make_env``, G1 learner, scripted partner),
+    reset with the manifest's seed; G1 action clip(σ·ε, −1, 1), ε ~ N(0, I) seeded by the agent seed.
+    Returns ``{"success", "failure", "steps"}``."""
+    env = make_env(spec.scenario_id, spec.partner, "oracle", ("g1",), profile)
+    rng = np.random.default_rng(spec.agent_seed)
+    try:
+        options = {"start_perturbation": list(spec.start_perturbation)} if perturbed else None
+        env.reset(seed=spec.seed, options=options)
+        steps, info = 0, {}
+        while env.agents:
+            a = np.clip(sigma * rng.standard_normal(11), -1.0, 1.0).astype(np.float32)
+            _, _, term, trunc, infos = env.step({"g1": a})
+            steps += 1
+            info = infos.get("g1", {})
+            if any(term.values()) or any(trunc.values()):
+                break
+        success = bool(info.get("success"))
+        return {"success": success, "failure": None if success else info.get("failure") or "timeout", "steps": steps}
+    finally:
+        env.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenarios", default="all")
+    ap.add_argument("--episodes", type=int, default=7, help="train episodes per scenario (whole blocks of 7)")
+    ap.add_argument("--sigma", type=float, default=0.0, help="G1 action noise σ (default 0: robot-script)")
+    ap.add_argument("--conditions", default=",".join(CONDITIONS),
+                    help=f"comma list of conditions (default all: {', '.join(CONDITIONS)})")
+    args = ap.parse_args(argv)
+    names = [c.strip() for c in args.conditions.split(",")]
+    for n in names:
+        if n not in CONDITIONS:
+            raise SystemExit(f"unknown condition {n!r}; valid: {', '.join(CONDITIONS)}")
+    specs = build_manifest_v2(args.scenarios, "train", args.episodes)
+    runs = {}
+    for name in names:
+        profile, perturbed = CONDITIONS[name]
+        t0, eps = time.time(), []
+        for k, spec in enumerate(specs):
+            eps.append(play_env(spec, profile, perturbed, args.sigma))
+            print(f"  {name}: {k + 1}/{len(specs)} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+        runs[name] = eps
+    print(f"\n{len(specs)} protocol-v2 train episodes ({args.episodes} per scenario), G1 action noise σ = "
+          f"{args.sigma:g}; paired against {names[0]!r}\n")
+    print(paired_table(runs, names[0], steps=True))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
