@@ -47,13 +47,15 @@ def env_overrides(profile: str = "eval", reward: str = RewardConfig.version) -> 
 
 
 def make_env(scenario: str, partner: dict, anchors: str, learners: tuple[str, ...], profile: str = "eval",
-             reward: str = RewardConfig.version):
+             reward: str = RewardConfig.version, config: dict | None = None):
     """One env of one scenario and train partner, of fidelity ``profile`` and reward version ``reward``
-    (module-level so that it pickles for any start method)."""
+    (module-level so that it pickles for any start method); ``config``: further EnvConfig overrides (a
+    diagnostic's, e.g. ``{"wbc": {"wbc_rate": 40.0}}``; a profile's own fields win over them)."""
     import hrc_bench
+    overrides = {**(env_overrides(profile, reward) or {}), **(config or {})} or None
     return hrc_bench.parallel_env(scenario, human=partner["model"], human_params=partner.get("params"),
                                   anchors=anchors, learners=tuple(learners), partner_id=partner.get("id"),
-                                  config=env_overrides(profile, reward))
+                                  config=overrides)
 
 
 class TaskCycleEnv:

@@ -2,6 +2,7 @@
 
     python scripts/probe_training_baseline.py                      # the first train block, three conditions
     python scripts/probe_training_baseline.py --sigma 0.05         # with a training rollout's noise
+    python scripts/probe_training_baseline.py --conditions eval-unperturbed,wbc40-unperturbed,physics120-unperturbed
 
 A track run's training SR (TensorBoard ``episode/success_rate``) has no baseline of its own: the σ ≈ 0.05 run
 logs 43–51 % while robot-script wins 45 of the first 63 protocol-v2 train episodes in the evaluation. The
@@ -13,7 +14,9 @@ probe plays the first block of the train tasks (7 per scenario, one per partner 
 
 - ``eval-perturbed``: the evaluation's episode (eval profile, the manifest's start perturbation);
 - ``eval-unperturbed``: the eval profile, reset as training resets;
-- ``train-unperturbed``: what a training rollout meets at a = 0.
+- ``train-unperturbed``: what a training rollout meets at a = 0;
+- ``physics120-unperturbed`` and ``wbc40-unperturbed`` (not run by default): each of the ``train`` profile's two
+  changes alone, physics at 120 Hz or the whole-body QP at 40 Hz.
 
 It prints wins, mean steps, failures by cause and the exact McNemar test of each condition against the
 first. A diagnostic, not an agent; docs/TRAINING.md reports what it showed.
@@ -30,16 +33,20 @@ from probe_drifters import paired_table     # scripts/ is on sys.path when this 
 from hrc_bench.evaluation.manifest import build_manifest_v2
 from hrc_bench_agents.cli_train import make_env
 
-CONDITIONS = {"eval-perturbed": ("eval", True), "eval-unperturbed": ("eval", False),
-              "train-unperturbed": ("train", False)}
-"""name: (fidelity profile, whether the reset takes the manifest's start perturbation)."""
+CONDITIONS = {"eval-perturbed": ("eval", {}, True), "eval-unperturbed": ("eval", {}, False),
+              "train-unperturbed": ("train", {}, False),
+              "physics120-unperturbed": ("eval", {"physics": {"physics_hz": 120.0}}, False),
+              "wbc40-unperturbed": ("eval", {"wbc": {"wbc_rate": 40.0}}, False)}
+"""name: (fidelity profile, further EnvConfig overrides, whether the reset takes the manifest's start
+perturbation). The last two split the ``train`` profile into its two changes (hrc_bench/env/config.py)."""
+DEFAULT_CONDITIONS = ("eval-perturbed", "eval-unperturbed", "train-unperturbed")
 
 
-def play_env(spec, profile: str, perturbed: bool, sigma: float = 0.0) -> dict:
+def play_env(spec, profile: str, perturbed: bool, sigma: float = 0.0, config: dict | None = None) -> dict:
     """One episode of ``spec`` in the training env (``cli_train.make_env``, G1 learner, scripted partner),
     reset with the manifest's seed; G1 action clip(σ·ε, −1, 1), ε ~ N(0, I) seeded by the agent seed.
     Returns ``{"success", "failure", "steps"}``."""
-    env = make_env(spec.scenario_id, spec.partner, "oracle", ("g1",), profile)
+    env = make_env(spec.scenario_id, spec.partner, "oracle", ("g1",), profile, config=config)
     rng = np.random.default_rng(spec.agent_seed)
     try:
         options = {"start_perturbation": list(spec.start_perturbation)} if perturbed else None
@@ -63,8 +70,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenarios", default="all")
     ap.add_argument("--episodes", type=int, default=7, help="train episodes per scenario (whole blocks of 7)")
     ap.add_argument("--sigma", type=float, default=0.0, help="G1 action noise σ (default 0: robot-script)")
-    ap.add_argument("--conditions", default=",".join(CONDITIONS),
-                    help=f"comma list of conditions (default all: {', '.join(CONDITIONS)})")
+    ap.add_argument("--conditions", default=",".join(DEFAULT_CONDITIONS),
+                    help=f"comma list of conditions, the first the base (default {','.join(DEFAULT_CONDITIONS)}; "
+                         f"valid: {', '.join(CONDITIONS)})")
     args = ap.parse_args(argv)
     names = [c.strip() for c in args.conditions.split(",")]
     for n in names:
@@ -73,10 +81,10 @@ def main(argv: list[str] | None = None) -> int:
     specs = build_manifest_v2(args.scenarios, "train", args.episodes)
     runs = {}
     for name in names:
-        profile, perturbed = CONDITIONS[name]
+        profile, config, perturbed = CONDITIONS[name]
         t0, eps = time.time(), []
         for k, spec in enumerate(specs):
-            eps.append(play_env(spec, profile, perturbed, args.sigma))
+            eps.append(play_env(spec, profile, perturbed, args.sigma, config))
             print(f"  {name}: {k + 1}/{len(specs)} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
         runs[name] = eps
     print(f"\n{len(specs)} protocol-v2 train episodes ({args.episodes} per scenario), G1 action noise σ = "

@@ -41,3 +41,19 @@ def test_reward_flag_is_parsed_and_an_unknown_version_refused_with_the_valid_one
         parser.parse_args(["--agent", "ppo", "--steps", "8", "--reward", "v9"])
     with pytest.raises(UnknownNameError, match="valid: v1, v2"):
         TrainConfig(reward="v9")
+
+
+def test_make_env_takes_further_overrides_under_the_profiles_own_fields():
+    partner = {"model": "follower", "params": {}, "id": "follower"}
+    env = cli_train.make_env("HRC-S11-v0", partner, "oracle", ("g1",), "eval", config={"wbc": {"wbc_rate": 40.0}})
+    try:
+        cfg = env.describe()["config"]
+        assert cfg["wbc"] == {"wbc_rate": 40.0} and cfg["physics"]["physics_hz"] == 240.0
+    finally:
+        env.close()
+    env = cli_train.make_env("HRC-S11-v0", partner, "oracle", ("g1",), "train", config={"wbc": {"wbc_rate": 120.0}})
+    try:
+        cfg = env.describe()["config"]
+        assert cfg["wbc"] == {"wbc_rate": 40.0} and cfg["physics"]["physics_hz"] == 120.0    # the profile wins
+    finally:
+        env.close()
