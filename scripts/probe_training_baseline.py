@@ -7,7 +7,8 @@
 A track run's training SR (TensorBoard ``episode/success_rate``) has no baseline of its own: the σ ≈ 0.05 run
 logs 43–51 % while robot-script wins 45 of the first 63 protocol-v2 train episodes in the evaluation. The
 training env differs from an evaluation episode in two ways (agents/cli_train.py ``TaskCycleEnv``): it is
-built in the ``train`` fidelity profile, and it is reset without the manifest's start perturbation. This
+built in the ``train`` fidelity profile, and it is reset without the manifest's start perturbation (the env
+draws its start jitter from its seed, ``ScenarioSpec.start_pose``). This
 probe plays the first block of the train tasks (7 per scenario, one per partner model: the same 63
 (scenario, partner) draws that ``cli_train.v2_training_tasks`` puts first) with a = 0, or a = clip(σ·ε,
 −1, 1), under three conditions, every one with the episode's manifest seed so that all are paired:
@@ -38,7 +39,7 @@ CONDITIONS = {"eval-perturbed": ("eval", {}, True), "eval-unperturbed": ("eval",
               "physics120-unperturbed": ("eval", {"physics": {"physics_hz": 120.0}}, False),
               "wbc40-unperturbed": ("eval", {"wbc": {"wbc_rate": 40.0}}, False)}
 """name: (fidelity profile, further EnvConfig overrides, whether the reset takes the manifest's start
-perturbation). The last two split the ``train`` profile into its two changes (hrc_bench/env/config.py)."""
+perturbation; otherwise the env's own seeded start jitter, as a training reset). The last two split the ``train`` profile into its two changes (hrc_bench/env/config.py)."""
 DEFAULT_CONDITIONS = ("eval-perturbed", "eval-unperturbed", "train-unperturbed")
 
 
