@@ -205,8 +205,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=None,
                         help="total environment steps (all sub-envs); with --track, the track's budget")
     parser.add_argument("--track", default=None, metavar="NAME",
-                        help="train on a fixed-budget track (100k, 1M; docs/TRAINING.md): its steps, the train "
-                             "profile unless --profile eval, the protocol-v2 train partners")
+                        help="train on a fixed-budget track (100k, 1M; docs/TRAINING.md): its steps, its first "
+                             "profile unless --profile, the protocol-v2 train partners")
     parser.add_argument("--partners", default=None, choices=("v1", "v2"),
                         help="train partners: v1's fixed train list (default) or protocol v2's per-episode "
                              "train draws (default with --track)")
@@ -226,8 +226,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rollout-steps", type=int, default=d.rollout_steps, help="steps per sub-env per iteration")
     parser.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every, help="iterations")
     parser.add_argument("--anchors", default=d.anchors, help="anchor provider of the envs")
-    parser.add_argument("--profile", default=None, help="fidelity profile of the envs: eval (default; train with "
-                        "--track) or train (~2x faster, its fidelity gap in docs/BENCHMARKS.md)")
+    parser.add_argument("--profile", default=None, help="fidelity profile of the envs (PROFILES in hrc_bench/env/config.py): "
+                        "eval by default, the track's first profile with --track (docs/TRAINING.md); speeds "
+                        "and fidelity gaps in docs/BENCHMARKS.md")
     parser.add_argument("--reward", default=d.reward, choices=REWARD_VERSIONS,
                         help="reward version of the envs: v1 (the paper's progress, tilt and drop terms) or v2 "
                              "(adds heading, success and failure terms; hrc_bench/task/reward.py)")

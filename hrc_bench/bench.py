@@ -554,8 +554,8 @@ def add_arguments(p) -> None:
     p.add_argument("--raw-steps", type=int, default=None, help=f"raw physics steps per scenario (default {d.raw_steps})")
     p.add_argument("--qp-ticks", type=int, default=None, help=f"controller ticks (default {d.qp_ticks})")
     p.add_argument("--resets", type=int, default=None, help=f"resets in the memory child (default {d.resets})")
-    p.add_argument("--profile", default=d.profile, help="fidelity profile to measure: eval (default) or train "
-                   "(also measures eval in the same run, for the ratio)")
+    p.add_argument("--profile", default=d.profile, help="fidelity profile to measure: eval (default) or another of PROFILES "
+                   "(hrc_bench/env/config.py; then eval too, in the same run, for the ratio)")
     p.add_argument("--out", default=d.out, help=f"JSON output (default {d.out})")
 
 

@@ -54,8 +54,8 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
                    help="score the committed checkpoint trained on this track (100k, 1M; docs/TRAINING.md) with "
                         "--train-seed (default 0); with --checkpoint, check it was trained on it")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--profile", default="eval", help="fidelity profile: eval (default, the board's) or train "
-                   "(faster, measured gap in docs/BENCHMARKS.md)")
+    p.add_argument("--profile", default="eval", help="fidelity profile: eval (default, the board's) or a faster one "
+                   "(PROFILES in hrc_bench/env/config.py; speeds and gaps in docs/BENCHMARKS.md)")
     p.add_argument("--submit", action="store_true",
                    help="when the run is complete, place its record on the board (hrc-bench submit)")
 

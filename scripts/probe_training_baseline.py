@@ -17,7 +17,9 @@ probe plays the first block of the train tasks (7 per scenario, one per partner 
 - ``eval-unperturbed``: the eval profile, reset as training resets;
 - ``train-unperturbed``: what a training rollout meets at a = 0;
 - ``physics120-unperturbed`` and ``wbc40-unperturbed`` (not run by default): each of the ``train`` profile's two
-  changes alone, physics at 120 Hz or the whole-body QP at 40 Hz.
+  changes alone, physics at 120 Hz or the whole-body QP at 40 Hz;
+- ``train-v2-unperturbed`` (not run by default): the ``train-v2`` profile, the QP at 40 Hz without the
+  partner's figure (which changes no physics), what a track run in that profile meets.
 
 It prints wins, mean steps, failures by cause and the exact McNemar test of each condition against the
 first. A diagnostic, not an agent; docs/TRAINING.md reports what it showed.
@@ -25,8 +27,10 @@ first. A diagnostic, not an agent; docs/TRAINING.md reports what it showed.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 from probe_drifters import paired_table     # scripts/ is on sys.path when this file runs as a script
@@ -37,9 +41,12 @@ from hrc_bench_agents.cli_train import make_env
 CONDITIONS = {"eval-perturbed": ("eval", {}, True), "eval-unperturbed": ("eval", {}, False),
               "train-unperturbed": ("train", {}, False),
               "physics120-unperturbed": ("eval", {"physics": {"physics_hz": 120.0}}, False),
-              "wbc40-unperturbed": ("eval", {"wbc": {"wbc_rate": 40.0}}, False)}
+              "wbc40-unperturbed": ("eval", {"wbc": {"wbc_rate": 40.0}}, False),
+              "train-v2-unperturbed": ("train-v2", {}, False)}
 """name: (fidelity profile, further EnvConfig overrides, whether the reset takes the manifest's start
-perturbation; otherwise the env's own seeded start jitter, as a training reset). The last two split the ``train`` profile into its two changes (hrc_bench/env/config.py)."""
+perturbation; otherwise the env's own seeded start jitter, as a training reset). ``physics120-`` and
+``wbc40-unperturbed`` split the ``train`` profile into its two changes (hrc_bench/env/config.py);
+``train-v2-unperturbed`` is the profile that keeps only the second."""
 DEFAULT_CONDITIONS = ("eval-perturbed", "eval-unperturbed", "train-unperturbed")
 
 
@@ -66,6 +73,35 @@ def play_env(spec, profile: str, perturbed: bool, sigma: float = 0.0, config: di
         env.close()
 
 
+def _play_one(job) -> dict:
+    spec, name, sigma = job
+    profile, config, perturbed = CONDITIONS[name]
+    return play_env(spec, profile, perturbed, sigma, config)
+
+
+def play_condition(name: str, specs: list, sigma: float = 0.0, workers: int = 1) -> list[dict]:
+    """``play_env`` on every spec under condition ``name``, in ``workers`` processes; outcomes in spec order
+    (each episode is seeded by its spec, so the worker count changes no outcome)."""
+    t0, eps = time.time(), []
+    jobs = [(spec, name, sigma) for spec in specs]
+    with ProcessPoolExecutor(workers) if workers > 1 else _Serial() as pool:
+        for k, e in enumerate(pool.map(_play_one, jobs)):
+            eps.append(e)
+            print(f"  {name}: {k + 1}/{len(specs)} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+    return eps
+
+
+class _Serial:
+    """``map`` in this process: a stand-in for the pool when ``workers`` is 1."""
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    map = staticmethod(map)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenarios", default="all")
@@ -74,20 +110,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--conditions", default=",".join(DEFAULT_CONDITIONS),
                     help=f"comma list of conditions, the first the base (default {','.join(DEFAULT_CONDITIONS)}; "
                          f"valid: {', '.join(CONDITIONS)})")
+    ap.add_argument("--workers", type=int, default=1, help="processes (outcomes do not depend on it)")
+    ap.add_argument("--out", help="also write every episode's outcome per condition to this JSON file")
     args = ap.parse_args(argv)
     names = [c.strip() for c in args.conditions.split(",")]
     for n in names:
         if n not in CONDITIONS:
             raise SystemExit(f"unknown condition {n!r}; valid: {', '.join(CONDITIONS)}")
     specs = build_manifest_v2(args.scenarios, "train", args.episodes)
-    runs = {}
-    for name in names:
-        profile, config, perturbed = CONDITIONS[name]
-        t0, eps = time.time(), []
-        for k, spec in enumerate(specs):
-            eps.append(play_env(spec, profile, perturbed, args.sigma, config))
-            print(f"  {name}: {k + 1}/{len(specs)} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
-        runs[name] = eps
+    runs = {name: play_condition(name, specs, args.sigma, args.workers) for name in names}
+    if args.out:
+        with open(args.out, "w") as f:     # per-episode outcomes, so that later probes can pair against them
+            json.dump({"episodes_per_scenario": args.episodes, "sigma": args.sigma, "base": names[0],
+                       "episodes": [{"scenario": s.scenario_id, "partner": s.partner, "seed": s.seed,
+                                     **{name: runs[name][k] for name in names}} for k, s in enumerate(specs)]},
+                      f, indent=1)
     print(f"\n{len(specs)} protocol-v2 train episodes ({args.episodes} per scenario), G1 action noise σ = "
           f"{args.sigma:g}; paired against {names[0]!r}\n")
     print(paired_table(runs, names[0], steps=True))

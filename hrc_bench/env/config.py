@@ -19,10 +19,15 @@ PROFILES: dict[str, dict] = {
         "wbc.wbc_rate": 40.0,             # the whole-body QP at a third of its eval rate (a divisor of 120 Hz)
         "human.figure": False,            # the partner's visual figure is not posed (it changes no physics)
     },
+    "train-v2": {
+        "wbc.wbc_rate": 40.0,             # the whole-body QP at a third of its eval rate; physics stays at 240 Hz
+        "human.figure": False,
+    },
 }
 """Fidelity profiles: dotted EnvConfig paths a profile sets (``wbc`` is the dict of WBCConfig overrides).
-``eval`` is the leaderboard's; ``train`` trades fidelity for speed (docs/BENCHMARKS.md gives its speed and
-its measured fidelity gap). A record or checkpoint names its profile (``config.profile``)."""
+``eval`` is the leaderboard's; ``train`` and ``train-v2`` trade fidelity for speed (docs/BENCHMARKS.md gives
+their speed and measured fidelity gaps: ``train``'s physics at 120 Hz costs protocol v2 most, so ``train-v2``
+keeps the eval physics and lowers only the QP's rate). A record or checkpoint names its profile (``config.profile``)."""
 
 
 @dataclass

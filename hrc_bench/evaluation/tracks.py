@@ -11,7 +11,8 @@ a 100k-step one (docs/TRAINING.md, "Tracks").
 - **Partners**: the protocol-v2 ``train`` split (per-episode draws from the id ranges, seeds disjoint from
   test-id; hrc_bench/humans/splits.py), on every registered scenario. A MARL agent trains beside its own
   learned human instead and meets the scripted partners only when evaluated.
-- **Profile**: the ``train`` fidelity profile (or ``eval``; docs/BENCHMARKS.md); evaluation is always ``eval``.
+- **Profile**: the first of ``Track.profiles`` by default, any of them by choice (docs/BENCHMARKS.md gives their
+  speeds and fidelity gaps); evaluation is always ``eval``.
 - **May be tuned**: the algorithm's hyperparameters, networks, reward version and partner weighting; the
   budget counts the steps of the run that made the checkpoint (tuning runs are not counted, as in
   Atari-100k), and every checkpoint of a track is evaluated on the full test-id and test-ood manifests.
@@ -34,7 +35,7 @@ class Track:
 
     name: str
     env_steps: int
-    profiles: tuple[str, ...] = ("train", "eval")   #: fidelity profiles a run may train in
+    profiles: tuple[str, ...] = ("train", "train-v2", "eval")   #: profiles a run may train in, the first the default
     partner_split: str = "train"                     #: protocol-v2 split of the scripted partners
     description: str = ""
 

@@ -7,6 +7,7 @@ from fake_marl_env import FakeParallelEnv
 
 from hrc_bench_agents import cli_train
 from hrc_bench_agents.cli_train import config_from_args
+from hrc_bench.evaluation import tracks
 
 
 def _parse(argv):
@@ -50,6 +51,10 @@ def test_a_track_fixes_the_budget_profile_and_partners():
     assert (cfg.total_steps, cfg.profile, cfg.partner_protocol, cfg.track) == (100_000, "train", "v2", "100k")
     args, _ = _parse(["--agent", "ppo", "--track", "1M", "--profile", "eval"])
     assert config_from_args(args).profile == "eval"                     # eval is allowed on a track
+    args, _ = _parse(["--agent", "ppo", "--track", "100k", "--profile", "train-v2"])
+    assert config_from_args(args).profile == "train-v2"
+    with pytest.raises(ValueError, match="trains in profile"):                # a profile no track allows
+        tracks.get("100k").check(100_000, "turbo")
     with pytest.raises(ValueError, match="exactly 100000"):
         config_from_args(_parse(["--agent", "ppo", "--track", "100k", "--steps", "5000"])[0])
     with pytest.raises(ValueError, match="protocol-v2 train partners"):

@@ -22,8 +22,14 @@ def test_train_sets_its_fields_whatever_was_given():
     assert c.to_dict()["profile"] == "train"
 
 
+def test_train_v2_keeps_the_eval_physics_and_lowers_only_the_qp_rate():
+    c, e = EnvConfig(profile="train-v2"), EnvConfig()
+    assert c.physics == e.physics and c.wbc == {"wbc_rate": 40.0} and c.human.figure is False
+    assert c.human.figure_hz == e.human.figure_hz and c.settle_s == e.settle_s and c.to_dict()["profile"] == "train-v2"
+
+
 def test_an_unknown_profile_names_the_valid_ones():
-    with pytest.raises(UnknownNameError, match="valid: eval, train"):
+    with pytest.raises(UnknownNameError, match="valid: eval, train, train-v2"):
         EnvConfig(profile="fast")
 
 

@@ -117,10 +117,13 @@ def test_training_baseline_names_its_valid_conditions():
         tb.main(["--conditions", "train-perturbed"])
 
 
-def test_training_baseline_episode_ends_with_an_outcome_in_the_train_profile():
+def test_training_baseline_episodes_end_with_an_outcome_whatever_the_worker_count():
+    """Each episode is seeded by its spec, so two processes give the same outcomes as one, in spec order."""
     import probe_training_baseline as tb
     from hrc_bench.evaluation.manifest import build_manifest_v2
-    spec = build_manifest_v2("S31", "train", 7)[0]
-    e = tb.play_env(spec, "train", perturbed=False)
-    assert e["steps"] > 0 and isinstance(e["success"], bool)
-    assert (e["failure"] is None) == e["success"]
+    specs = build_manifest_v2("S31", "train", 7)[:2]
+    eps = tb.play_condition("train-unperturbed", specs, workers=2)
+    assert eps == [tb.play_env(s, "train", perturbed=False) for s in specs]
+    for e in eps:
+        assert e["steps"] > 0 and isinstance(e["success"], bool)
+        assert (e["failure"] is None) == e["success"]
