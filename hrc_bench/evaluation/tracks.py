@@ -35,7 +35,9 @@ class Track:
 
     name: str
     env_steps: int
-    profiles: tuple[str, ...] = ("train", "train-v2", "eval")   #: profiles a run may train in, the first the default
+    #: profiles a run may train in, the first the default: ``train-v2``, whose gap on protocol v2 was not shown
+    #: (docs/TRAINING.md, "Why ppo does not beat robot-script", 4), unlike ``train``'s
+    profiles: tuple[str, ...] = ("train-v2", "train", "eval")
     partner_split: str = "train"                     #: protocol-v2 split of the scripted partners
     description: str = ""
 

@@ -48,7 +48,7 @@ def test_cli_ppo_uses_single_learner():
 def test_a_track_fixes_the_budget_profile_and_partners():
     args, _ = _parse(["--agent", "ppo", "--track", "100k"])
     cfg = config_from_args(args)
-    assert (cfg.total_steps, cfg.profile, cfg.partner_protocol, cfg.track) == (100_000, "train", "v2", "100k")
+    assert (cfg.total_steps, cfg.profile, cfg.partner_protocol, cfg.track) == (100_000, "train-v2", "v2", "100k")
     args, _ = _parse(["--agent", "ppo", "--track", "1M", "--profile", "eval"])
     assert config_from_args(args).profile == "eval"                     # eval is allowed on a track
     args, _ = _parse(["--agent", "ppo", "--track", "100k", "--profile", "train-v2"])
