@@ -24,8 +24,10 @@ Outputs, all regenerated from the records (never edited by hand):
 - Archived: once any record uses the newest protocol (``evaluation/manifest.py`` ``PROTOCOLS``), records of an
   older one leave every table, pairing and warning and are listed, one row each, in their own section
   (:func:`current_protocol`).
-Records on a training split (``TRAINING_SPLITS``) are refused; every other partner split is an evaluation
-split. The statistics v2 sections show every split side by side (a record is only ever paired with records of
+- Partner generalization (evaluation/generalization.py): protocol v2 records on the ``train`` split, beside
+  the same agents' test-id and test-ood SR, with the gaps. Records on a training split (``TRAINING_SPLITS``)
+  appear there only, never in a ranking, a pairing or a Holm family; protocol v1's train split is refused.
+Every other partner split is an evaluation split. The statistics v2 sections show every split side by side (a record is only ever paired with records of
 its own split) and the gap between splits; the Table III–IV layouts show the first split in name order.
 Main tables use records with ``anchors == "oracle"`` and ``complete == true``. Several records of one agent
 id (several training seeds) are pooled: SR over all their episodes, with the Wilson interval of the pool. If
@@ -49,6 +51,7 @@ from hrc_bench.evaluation import records as rec_mod
 from hrc_bench.evaluation.behaviour import canonical_digest, same_behaviour
 from hrc_bench.evaluation import stats
 from hrc_bench.evaluation import crossplay
+from hrc_bench.evaluation import generalization
 from hrc_bench.evaluation.cognition_track import HEAD as COGNITION_HEAD, NOTE as COGNITION_NOTE, cells as track_cells, \
     cognition_track
 from hrc_bench.evaluation.log import atomic_write_text
@@ -56,9 +59,21 @@ from hrc_bench.evaluation.manifest import PROTOCOLS, protocol_of
 
 CATEGORY_ORDER = tuple(CATEGORIES)   # the order hrc_bench.scenario defines them in
 SCRIPT_PREFIX = "robot-script"
-#: partner splits agents are trained with: a record on one is not an evaluation result, and the board refuses it.
-#: Every other split is shown, each on its own (a record is only compared with records of its split).
+#: partner splits agents are trained with: a record on one is not an evaluation result, so the board shows it
+#: in the partner-generalization table only (protocol v2; v1's is refused). Every other split is shown, each on
+#: its own (a record is only compared with records of its split).
 TRAINING_SPLITS = ("train",)
+
+
+def record_protocol(r: dict) -> str:
+    """The protocol a record was made on: its config's ``protocol`` when recorded (and its split is one of that
+    protocol's), else its split's (``train`` alone belongs to both: v1 unless the record says v2)."""
+    p = (r.get("config") or {}).get("protocol")
+    return p if p in PROTOCOLS and r["split"] in PROTOCOLS[p] else protocol_of(r["split"])
+
+
+def is_training_record(r: dict) -> bool:
+    return r["split"] in TRAINING_SPLITS
 
 
 def esc(text) -> str:
@@ -89,9 +104,9 @@ def collect(folder: str | Path) -> Report:
         except ResultFileError as exc:
             rep.bad.append((rel, str(exc).removeprefix(f"{path}: ")))
             continue
-        if r["split"] in TRAINING_SPLITS:
-            rep.bad.append((rel, f"split is {r['split']!r}, a training split; the leaderboard takes evaluation "
-                                 "splits only"))
+        if is_training_record(r) and record_protocol(r) == "v1":
+            rep.bad.append((rel, f"split is {r['split']!r}, protocol v1's training split; the leaderboard takes "
+                                 "evaluation splits, and protocol v2's train split for its generalization table"))
             continue
         if not r["complete"]:
             rep.bad.append((rel, "incomplete run (not every manifest episode is in the record)"))
@@ -313,8 +328,9 @@ def _seed_order(r: dict) -> tuple:
 
 
 def _splits(recs: list[dict]) -> list[str]:
-    """The evaluation splits the records hold, in name order (the first is the one the Table III–IV layouts show)."""
-    return sorted({r["split"] for r in recs})
+    """The evaluation splits the records hold, in name order (the first is the one the Table III–IV layouts show);
+    training splits are not among them."""
+    return sorted({r["split"] for r in recs if not is_training_record(r)})
 
 
 def current_protocol(recs: list[dict]) -> tuple[list[dict], list[dict]]:
@@ -322,9 +338,9 @@ def current_protocol(recs: list[dict]) -> tuple[list[dict], list[dict]]:
     any record uses, and the older ones, archived (a protocol's episodes and partners differ from the next's, so
     its rows are not comparable with the newer rows; docs/EVALUATION.md)."""
     order = list(PROTOCOLS)
-    newest = max((protocol_of(r["split"]) for r in recs), key=order.index, default=None)
-    return ([r for r in recs if protocol_of(r["split"]) == newest],
-            [r for r in recs if protocol_of(r["split"]) != newest])
+    newest = max((record_protocol(r) for r in recs), key=order.index, default=None)
+    return ([r for r in recs if record_protocol(r) == newest],
+            [r for r in recs if record_protocol(r) != newest])
 
 
 def _baseline(groups: dict[tuple[str, str], list[dict]]) -> str | None:
@@ -562,9 +578,12 @@ def track_title(name: str) -> str:
 
 
 def stats_v2(recs: list[dict]) -> dict:
-    """Everything the 'Statistics v2' sections show, from the (deduplicated) records of every evaluation split."""
-    return {"splits": _splits(recs), "paired": paired_comparison(recs), "overall": overall_clustered(recs),
-            "profiles": profiles(recs)}
+    """Everything the 'Statistics v2' sections show, from the (deduplicated) records of every split: the
+    evaluation splits' in every section, the training split's in ``generalization`` only."""
+    evals = [r for r in recs if not is_training_record(r)]
+    base = _baseline(_groups(evals))
+    return {"splits": _splits(evals), "paired": paired_comparison(evals), "overall": overall_clustered(evals),
+            "profiles": profiles(evals), "generalization": generalization.table(recs, base, _order, esc)}
 
 
 IQM_HEAD = ["Agent", "Seeds", "Scenarios", "IQM SR", "Per seed (SR %)"]
@@ -696,7 +715,13 @@ def _v2_markdown(v2: dict) -> list[str]:
         parts += ["No learned agent shares episodes with a robot-script record, so there is no paired comparison.", ""]
     parts += [esc(m) for m in pc["mdd"]] + ([""] if pc["mdd"] else [])
     parts += [f"- {esc(m)}" for m in pc["notes"]] + ([""] if pc["notes"] else [])
+    if v2.get("generalization"):
+        parts += [f"## {GENERALIZATION_TITLE}", "", _md_table(generalization.HEAD, v2["generalization"]), "",
+                  generalization.NOTE, ""]
     return parts
+
+
+GENERALIZATION_TITLE = "Partner generalization: SR on the train partners and on the test splits (SR %, seeds pooled)"
 
 
 TRACKS_NOTE = ("The tables above hold the rows that do not learn and any learned row trained outside a track; "
@@ -791,6 +816,13 @@ def _html_table(head: list[str], rows: list[list[str]]) -> str:
     return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
 
 
+def _generalization_html(v2: dict) -> list[str]:
+    if not v2.get("generalization"):
+        return []
+    return [f"<h3>{esc(GENERALIZATION_TITLE)}</h3>", _html_table(generalization.HEAD, v2["generalization"]),
+            f"<p>{esc(generalization.NOTE)}</p>"]
+
+
 def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     h = ["Category", "Scenario"] + t["heads"]
     spans = lambda text: re.sub(r"`([^`]*)`", r"<code>\1</code>", text)
@@ -814,6 +846,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         body += [f"<p>{esc(m)}</p>" for m in pc["mdd"]]
         if pc["notes"]:
             body += ["<ul>"] + [f"<li>{esc(m)}</li>" for m in pc["notes"]] + ["</ul>"]
+        body += _generalization_html(v2)
         for name, tt, tv2 in t.get("tracks", []):
             tmulti, tpc = len(tv2["splits"]) > 1, tv2["paired"]
             body += [f"<h2>{esc(track_title(name))}</h2>",
@@ -822,6 +855,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
             if tpc["rows"]:
                 body += [_html_table(paired_head(tmulti), paired_cells(tpc["rows"], tmulti)),
                          f"<p>{paired_verdict(tpc['rows'])}</p>"]
+            body += _generalization_html(tv2)
         if t.get("tracks"):
             body += [f"<p>{esc(TRACKS_NOTE)}</p>"]
         body += ["<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),
@@ -1104,19 +1138,20 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     rep.behaviour_digest = rec_mod.installed_behaviour_digest()
     rep.shown, archived = current_protocol([r for _, r in rep.records])
     every, old = _dedupe([r for r in rep.shown if not crossplay.is_crossplay(r)]), {id(r) for r in archived}
-    xp = _dedupe([r for r in rep.shown if crossplay.is_crossplay(r)])   # every pair has its own agent id
-    by_track = track_groups(every)
+    xp = _dedupe([r for r in rep.shown if crossplay.is_crossplay(r) and not is_training_record(r)])  # own agent ids
+    by_track = track_groups(every)        # training-split records too: stats_v2 shows them in generalization only
     recs = by_track.pop(None)
+    evals = [r for r in recs if not is_training_record(r)]
     splits = _splits(every)
     primary = splits[0] if splits else None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
     t["tracks"] = [(name, _tables([r for r in g if r["split"] == primary]), stats_v2(g)) for name, g in by_track.items()]
-    t["cognition"] = cognition_track(recs, _groups, _seed_order, _order)
-    t["crossplay"] = crossplay.matrices(xp + every)
+    t["cognition"] = cognition_track(evals, _groups, _seed_order, _order)
+    t["crossplay"] = crossplay.matrices(xp + [r for r in every if not is_training_record(r)])
     t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=every + xp)
     t["archived"] = (record_rows([(p, r) for p, r in rep.records if id(r) in old], kept=_dedupe(archived)),
-                     sorted({protocol_of(r["split"]) for r in archived}))
+                     sorted({record_protocol(r) for r in archived}))
     if replays is not None:
         t["failures"] = failure_rows(folder, Path(replays),
                                      _scenario_rows([r for r in recs if r["split"] == primary]))

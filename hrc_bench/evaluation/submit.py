@@ -16,7 +16,7 @@ from pathlib import Path
 
 from hrc_bench.errors import ResultFileError
 from hrc_bench.evaluation import records
-from hrc_bench.evaluation.leaderboard import TRAINING_SPLITS
+from hrc_bench.evaluation.leaderboard import is_training_record, record_protocol
 from hrc_bench.evaluation.log import atomic_write_text
 
 BOARD = Path("leaderboard") / "results"
@@ -60,9 +60,10 @@ def submit(run: str | Path, board: str | Path = BOARD, allow_dirty: bool = False
         n, total = len(rec["episodes"]), rec["manifest"]["count"]
         raise ResultFileError(f"{src}: incomplete run ({n} of {total} episodes); resume it with the same "
                               "`hrc-bench evaluate` command")
-    if rec["split"] in TRAINING_SPLITS:
-        raise ResultFileError(f"{src}: split {rec['split']!r} is a training split; the board takes evaluation "
-                              "splits only")
+    if is_training_record(rec) and record_protocol(rec) == "v1":
+        raise ResultFileError(f"{src}: split {rec['split']!r} is protocol v1's training split; the board takes "
+                              "evaluation splits, and protocol v2's train split (--protocol v2 --split train) "
+                              "for its partner-generalization table")
     profile = (rec.get("config") or {}).get("profile", "eval")
     if profile != "eval":
         raise ResultFileError(f"{src}: made with the {profile!r} fidelity profile; the board takes the 'eval' "

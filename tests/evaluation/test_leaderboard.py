@@ -543,3 +543,49 @@ def test_crossplay_matrix_sets_self_play_beside_other_humans_and_the_scripted_pa
     assert "xp-happo-s0-ippo-s1-v0" in _section(md, "Records")  # listed with its provenance, not superseded
     assert "(superseded)" not in _section(md, "Records")
     assert "Cross-play, split test" in (tmp_path / "index.html").read_text()
+
+
+def test_train_split_records_of_protocol_v2_fill_the_generalization_table_only(tmp_path, monkeypatch):
+    monkeypatch.setattr(leaderboard.rec_mod, "load", lambda p: json.loads(Path(p).read_text()))
+    # robot-script: 60 / 50 / 40 % on train / test-id / test-ood; happo: 90 / 70 / 40 %
+    for split, script, happo in (("train", 60, 90), ("test-id", 50, 70), ("test-ood", 40, 40)):
+        for aid, sr in (("robot-script-v0", script), ("happo-v0", happo)):
+            r = make_record(aid, {"S11": sr}, n=20, train_seed=None if aid.startswith("robot") else 0)
+            r["split"], r["config"]["protocol"] = split, "v2"
+            write(tmp_path, f"{aid}-{split}.json", r)
+    rep = leaderboard.render(tmp_path)
+    assert rep.bad == []
+    md = rep.readme.read_text()
+    gen = {r[0]: r for r in _rows(_section(md, "Partner generalization"))}
+    assert set(gen) == {"robot-script-v0", "happo-v0"}
+    h = gen["happo-v0"]
+    assert h[1] == "0 / 0 / 0" and [c[:5] for c in h[2:5]] == ["90.0 ", "70.0 ", "40.0 "]
+    assert h[5].startswith("+20.0 [") and h[6].startswith("+50.0 [")            # train − test-id, train − test-ood
+    # beyond robot-script's gap: (90 − 60) − (70 − 50) = +10, (90 − 60) − (40 − 40) = +30
+    assert h[7].startswith("+10.0 [") and h[8].startswith("+30.0 [")
+    s = gen["robot-script-v0"]
+    assert s[5].startswith("+10.0 [") and s[6].startswith("+20.0 [") and s[7] == s[8] == "--"
+    # the train records enter no ranking, pairing or Holm family
+    assert "`test-id`, `test-ood`: the Table III–IV layouts show `test-id`" in md and "`train`" not in md.split("\n")[4]
+    paired = _rows(_section(md, "Paired comparison against robot-script"))
+    assert {r[0] for r in paired} == {"test-id", "test-ood"}
+    overall = _section(md, "Overall SR with partner clustering")
+    assert "train:" not in overall and "Gap test-id − train" not in overall
+    assert {r[0]: r[3][:5] for r in _rows(overall)}["happo-v0"] == "70.0 "       # test-id's SR, not train's
+    s11 = next(line for line in md.splitlines() if line.startswith("| OSP | S11"))
+    assert [c.strip()[:5] for c in s11.strip("|").split("|")[2:4]] == ["50.0 ", "70.0 "]   # Table III: test-id
+    assert "results/happo-v0-train.json" in _section(md, "Records")
+    assert "Partner generalization" in (tmp_path / "index.html").read_text()
+    other = make_record("happo-v0", {"S11": 90, "S21": 90}, n=20, train_seed=0)    # not the test records' scenarios
+    other["split"], other["config"]["protocol"] = "train", "v2"
+    write(tmp_path, "happo-v0-train.json", other)
+    h = {r[0]: r for r in _rows(_section(leaderboard.render(tmp_path).readme.read_text(), "Partner generalization"))}
+    assert h["happo-v0"][2].startswith("90.0 [") and h["happo-v0"][5:] == ["--"] * 4
+
+
+def test_a_protocol_v1_train_record_is_still_refused(tmp_path):
+    r = make_record("happo-v0", {"S11": 50}, n=4)
+    r["split"] = "train"
+    write(tmp_path, "happo-train.json", r)
+    rep = leaderboard.render(tmp_path)
+    assert [p for p, _ in rep.bad] == ["results/happo-train.json"] and "protocol v1's training split" in rep.bad[0][1]

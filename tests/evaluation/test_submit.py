@@ -72,3 +72,10 @@ def test_submit_refuses_what_the_board_must_not_hold(tmp_path, spoil, reason):
 def test_submit_names_a_missing_run(tmp_path):
     with pytest.raises(ResultFileError, match="no result.json"):
         submit(tmp_path / "nothing", tmp_path / "board")
+
+
+def test_a_protocol_v2_train_record_is_taken_for_the_generalization_table(tmp_path):
+    rec = clean(make_record("happo-v0", {"S11": 50}, n=4, train_seed=0))
+    rec["split"], rec["config"]["protocol"] = "train", "v2"
+    dest, what = submit(run_dir(tmp_path, rec), tmp_path / "board")
+    assert what == "added" and dest.name == "happo-v0__oracle__train__seed0__S11.json"
