@@ -58,15 +58,6 @@ def _scenarios(recs: list[dict]) -> set[str]:
     return {sid for r in recs for sid in r["aggregates"]["scenarios"]}
 
 
-def _outcomes(recs: list[dict]) -> tuple[list[bool], list[str]]:
-    y, cl = [], []
-    for r in recs:
-        for e in r["episodes"]:
-            y.append(stats.succeeded(e))
-            cl.append(e["partner_id"])
-    return y, cl
-
-
 def _paired_differences(recs: list[dict], base: dict) -> tuple[list[float], list[str]] | None:
     """Per paired episode of every record in ``recs`` with the baseline record: agent − baseline outcome, and the
     partner; None when a record does not share the baseline's episodes."""
@@ -94,7 +85,7 @@ def table(recs: list[dict], baseline_id: str | None, order, esc=str) -> list[lis
     rows = []
     for a in agents:
         groups = {s: by.get((a, s), []) for s in (TRAIN_SPLIT,) + TEST_SPLITS}
-        arrays = {s: _outcomes(g) for s, g in groups.items() if g}
+        arrays = {s: stats.outcomes(g) for s, g in groups.items() if g}
         cells = [esc(a), " / ".join(_seeds(groups[s]) for s in (TRAIN_SPLIT,) + TEST_SPLITS)]
         cells += [_pct(stats.partner_bootstrap_ci(*arrays[s])) if s in arrays else "--"
                   for s in (TRAIN_SPLIT,) + TEST_SPLITS]

@@ -352,12 +352,9 @@ def _baseline(groups: dict[tuple[str, str], list[dict]]) -> str | None:
 
 def _episode_arrays(recs: list[dict]) -> tuple[list[bool], list[str], list[str]]:
     """Per episode of the records: outcome, partner id (the cluster) and partner model."""
-    y, cl, models = [], [], []
-    for r in recs:
-        for e in r["episodes"]:
-            y.append(stats.succeeded(e))
-            cl.append(e["partner_id"])
-            models.append((r.get("partners", {}).get(e["partner_id"]) or {}).get("model", "unknown"))
+    y, cl = stats.outcomes(recs)
+    models = [(r.get("partners", {}).get(e["partner_id"]) or {}).get("model", "unknown")
+              for r in recs for e in r["episodes"]]
     return y, cl, models
 
 

@@ -153,6 +153,13 @@ def succeeded(episode: dict) -> bool:
     return bool(episode.get("success")) and episode.get("error") is None
 
 
+def outcomes(records: Sequence[dict]) -> tuple[list[bool], list[str]]:
+    """Every episode of ``records``, in order: its outcome (:func:`succeeded`) and its partner id (the cluster the
+    partner-resampling intervals resample)."""
+    eps = [e for r in records for e in r["episodes"]]
+    return [succeeded(e) for e in eps], [e["partner_id"] for e in eps]
+
+
 def episode_key(e: dict) -> tuple:
     """An episode's identity across records (``EPISODE_KEY``: scenario, episode, partner, seed)."""
     return tuple(e[k] for k in EPISODE_KEY)
