@@ -12,17 +12,14 @@ from hrc_bench.world.human import HumanConfig
 from hrc_bench.world.scene import PhysicsConfig
 
 
+_LOWER_QP_RATE = {
+    "wbc.wbc_rate": 40.0,                 # the whole-body QP at a third of its eval rate (a divisor of 120 Hz)
+    "human.figure": False,                # the partner's visual figure is not posed (it changes no physics)
+}
 PROFILES: dict[str, dict] = {
     "eval": {},
-    "train": {
-        "physics.physics_hz": 120.0,      # half the physics steps (the articulated G1 dominates their cost)
-        "wbc.wbc_rate": 40.0,             # the whole-body QP at a third of its eval rate (a divisor of 120 Hz)
-        "human.figure": False,            # the partner's visual figure is not posed (it changes no physics)
-    },
-    "train-v2": {
-        "wbc.wbc_rate": 40.0,             # the whole-body QP at a third of its eval rate; physics stays at 240 Hz
-        "human.figure": False,
-    },
+    "train": {"physics.physics_hz": 120.0, **_LOWER_QP_RATE},   # and half the physics steps (the G1 dominates them)
+    "train-v2": dict(_LOWER_QP_RATE),                           # physics stays at eval's 240 Hz
 }
 """Fidelity profiles: dotted EnvConfig paths a profile sets (``wbc`` is the dict of WBCConfig overrides).
 ``eval`` is the leaderboard's; ``train`` and ``train-v2`` trade fidelity for speed (docs/BENCHMARKS.md gives

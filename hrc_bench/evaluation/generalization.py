@@ -46,12 +46,11 @@ def _signed(v) -> str:
     return f"{100 * v[0]:+.1f} [{100 * v[1]:+.1f}, {100 * v[2]:+.1f}]"
 
 
-def _seeds(recs: list[dict]) -> str:
+def _seeds(recs: list[dict], seed_order) -> str:
     if not recs:
         return "--"
     return ", ".join("--" if r["agent"].get("train_seed") is None else str(r["agent"]["train_seed"])
-                     for r in sorted(recs, key=lambda r: (r["agent"].get("train_seed") is None,
-                                                          r["agent"].get("train_seed") or 0)))
+                     for r in sorted(recs, key=seed_order))
 
 
 def _scenarios(recs: list[dict]) -> set[str]:
@@ -72,10 +71,11 @@ def _paired_differences(recs: list[dict], base: dict) -> tuple[list[float], list
     return d, cl
 
 
-def table(recs: list[dict], baseline_id: str | None, order, esc=str) -> list[list[str]]:
+def table(recs: list[dict], baseline_id: str | None, order, seed_order, esc=str) -> list[list[str]]:
     """Rows (cells as text) for every agent with an oracle-anchor record on the train split, from the
     deduplicated records of every split (the training split's among them); ``baseline_id``: robot-script's
-    agent id (None: no gap beyond it); ``order``: the board's agent ordering; ``esc``: escapes record text."""
+    agent id (None: no gap beyond it); ``order``, ``seed_order``: the board's orderings of agents and of an
+    agent's records; ``esc``: escapes record text."""
     by: dict[tuple[str, str], list[dict]] = {}
     for r in recs:
         if r["anchors"] == "oracle":
@@ -86,7 +86,7 @@ def table(recs: list[dict], baseline_id: str | None, order, esc=str) -> list[lis
     for a in agents:
         groups = {s: by.get((a, s), []) for s in (TRAIN_SPLIT,) + TEST_SPLITS}
         arrays = {s: stats.outcomes(g) for s, g in groups.items() if g}
-        cells = [esc(a), " / ".join(_seeds(groups[s]) for s in (TRAIN_SPLIT,) + TEST_SPLITS)]
+        cells = [esc(a), " / ".join(_seeds(groups[s], seed_order) for s in (TRAIN_SPLIT,) + TEST_SPLITS)]
         cells += [_pct(stats.partner_bootstrap_ci(*arrays[s])) if s in arrays else "--"
                   for s in (TRAIN_SPLIT,) + TEST_SPLITS]
         comparable = {s: s in arrays and _scenarios(groups[s]) == _scenarios(groups[TRAIN_SPLIT]) for s in TEST_SPLITS}

@@ -580,7 +580,7 @@ def stats_v2(recs: list[dict]) -> dict:
     evals = [r for r in recs if not is_training_record(r)]
     base = _baseline(_groups(evals))
     return {"splits": _splits(evals), "paired": paired_comparison(evals), "overall": overall_clustered(evals),
-            "profiles": profiles(evals), "generalization": generalization.table(recs, base, _order, esc)}
+            "profiles": profiles(evals), "generalization": generalization.table(recs, base, _order, _seed_order, esc)}
 
 
 IQM_HEAD = ["Agent", "Seeds", "Scenarios", "IQM SR", "Per seed (SR %)"]
@@ -1136,16 +1136,16 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     rep.shown, archived = current_protocol([r for _, r in rep.records])
     every, old = _dedupe([r for r in rep.shown if not crossplay.is_crossplay(r)]), {id(r) for r in archived}
     xp = _dedupe([r for r in rep.shown if crossplay.is_crossplay(r) and not is_training_record(r)])  # own agent ids
+    evaluated = [r for r in every if not is_training_record(r)]
     by_track = track_groups(every)        # training-split records too: stats_v2 shows them in generalization only
     recs = by_track.pop(None)
-    evals = [r for r in recs if not is_training_record(r)]
     splits = _splits(every)
     primary = splits[0] if splits else None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
     t["tracks"] = [(name, _tables([r for r in g if r["split"] == primary]), stats_v2(g)) for name, g in by_track.items()]
-    t["cognition"] = cognition_track(evals, _groups, _seed_order, _order)
-    t["crossplay"] = crossplay.matrices(xp + [r for r in every if not is_training_record(r)])
+    t["cognition"] = cognition_track([r for r in recs if not is_training_record(r)], _groups, _seed_order, _order)
+    t["crossplay"] = crossplay.matrices(xp + evaluated)
     t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=every + xp)
     t["archived"] = (record_rows([(p, r) for p, r in rep.records if id(r) in old], kept=_dedupe(archived)),
                      sorted({record_protocol(r) for r in archived}))
