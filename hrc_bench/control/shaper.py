@@ -8,6 +8,8 @@ well inside the G1's joint velocity limits (20–37 rad/s).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import command as C
@@ -44,7 +46,39 @@ class CommandShaper:
         self.target[:] = np.clip(u, self.lower, self.upper)
 
     def step(self, dt: float) -> np.ndarray:
-        """Advance by dt [s]; returns the shaped reference (11,) (a view, do not keep)."""
+        """Advance by dt [s]; returns the shaped reference (11,) (a view, do not keep).
+
+        Channel by channel in floats (the human's shaper runs at every physics tick, where numpy's per-call
+        overhead on 11 values dominated), operation for operation as :meth:`_step_arrays`, to the same bits;
+        a non-finite state or a zero acceleration limit takes the array code itself."""
+        tg, va, ve = self.target.tolist(), self.value.tolist(), self.velocity.tolist()
+        if not any(ve) and tg == va:       # at rest on the target: nothing to do
+            return self.value
+        rate, accel = self.rate.tolist(), self.accel.tolist()
+        if not all(map(math.isfinite, tg + va + ve + rate)) or not all(a * dt * dt > 0.0 for a in accel):
+            return self._step_arrays(dt)
+        for i, (t, x, v) in enumerate(zip(tg, va, ve)):
+            adt = accel[i] * dt
+            e = t - x
+            if e == 0.0 and v == 0.0:      # this channel at rest on its target: it lands on it exactly
+                va[i], ve[i] = t, 0.0
+                continue
+            ae = abs(e)
+            n = 0.5 * (math.sqrt(1.0 + 8.0 * ae / (adt * dt)) - 1.0)
+            vstop = adt * math.floor(n)
+            vdes = (1.0 if e > 0 else -1.0 if e < 0 else 0.0) * min(rate[i], vstop)
+            v = v + min(max(vdes - v, -adt), adt)
+            if v * e > 0 and abs(v) * dt > ae:   # never step past the target
+                v = e / dt
+            x = x + v * dt
+            if abs(t - x) <= adt * dt and abs(v) <= adt:   # within one tick of rest at the target: land on it
+                x, v = t, 0.0
+            va[i], ve[i] = x, v
+        self.value, self.velocity = np.array(va), np.array(ve)
+        return self.value
+
+    def _step_arrays(self, dt: float) -> np.ndarray:
+        """:meth:`step` over the (11,) arrays at once."""
         e = self.target - self.value
         if not (e.any() or self.velocity.any()):  # at rest on the target: nothing to do
             return self.value

@@ -28,9 +28,12 @@ class ObjectKinematics:
         c = self.client
         pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=c)
         self.lin, self.ang = p.getBaseVelocity(self.obj, physicsClientId=c)
+        self.pos_t = pos
         self.pos = np.asarray(pos)
         self.lin_a = np.asarray(self.lin)
-        self.rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        m = p.getMatrixFromQuaternion(orn)
+        self.rot = np.array(m).reshape(3, 3)
+        self.z_xy = (m[2], m[5])  # the object's z axis, x and y (rot[:, 2][:2])
 
 
 class SpringGrasp:
@@ -72,31 +75,48 @@ class SpringGrasp:
         # ω × r written out (the same products and differences as np.cross, without its overhead)
         return kin.pos + r, kin.lin_a + np.array([a1 * r2 - a2 * r1, a2 * r0 - a0 * r2, a0 * r1 - a1 * r0])
 
-    def apply(self, hand_world: np.ndarray, hand_vel: np.ndarray) -> None:
+    def apply(self, hand_world, hand_vel) -> None:
+        """hand_world, hand_vel: (3,) the hand's point [m] and velocity [m/s], world (arrays or tuples)."""
         if not self.held:
             return
-        gp, gv = self.grasp_point()
         kin = self.kin or ObjectKinematics(self.client, self.obj)
-        rot, ang = kin.rot, kin.ang
-        f = self.k * (hand_world - gp) + self.d * (hand_vel - gv)
-        n = math.sqrt(f.dot(f))  # = np.linalg.norm(f)
-        if n > self.max_force:
-            f *= self.max_force / n
-        p.applyExternalForce(self.obj, -1, f.tolist(), gp.tolist(), p.WORLD_FRAME, physicsClientId=self.client)
-        p.applyExternalForce(self.body, self.link, (-f).tolist(), hand_world.tolist(), p.WORLD_FRAME,
-                             physicsClientId=self.client)
-        self._f = -f
+        # written out in floats, operation for operation as the array expressions they replace (the grasp
+        # point r = R·local and its velocity v + ω × r; F = k (hand − grasp) + d (v_hand − v_grasp)), so the
+        # results are the same to the last bit, without numpy's per-call overhead (4 grasps × 240 Hz)
+        r0, r1, r2 = (kin.rot @ self.local).tolist()
+        (p0, p1, p2), (l0, l1, l2), (a0, a1, a2) = kin.pos_t, kin.lin, kin.ang
+        g0, g1, g2 = p0 + r0, p1 + r1, p2 + r2
+        h0, h1, h2 = hand_world.tolist() if isinstance(hand_world, np.ndarray) else hand_world
+        v0, v1, v2 = hand_vel.tolist() if isinstance(hand_vel, np.ndarray) else hand_vel
+        k, d = self.k, self.d
+        f0 = k * (h0 - g0) + d * (v0 - (l0 + (a1 * r2 - a2 * r1)))
+        f1 = k * (h1 - g1) + d * (v1 - (l1 + (a2 * r0 - a0 * r2)))
+        f2 = k * (h2 - g2) + d * (v2 - (l2 + (a0 * r1 - a1 * r0)))
+        if f0 * f0 + f1 * f1 + f2 * f2 > (0.999 * self.max_force) ** 2:
+            # near or over the bound: |F| exactly as before (np.dot's own summation), then the scaling
+            f = np.array((f0, f1, f2))
+            n = math.sqrt(f.dot(f))
+            if n > self.max_force:
+                s = self.max_force / n
+                f0, f1, f2 = f0 * s, f1 * s, f2 * s
+        c = self.client
+        p.applyExternalForce(self.obj, -1, (f0, f1, f2), (g0, g1, g2), p.WORLD_FRAME, physicsClientId=c)
+        p.applyExternalForce(self.body, self.link, (-f0, -f1, -f2), (h0, h1, h2), p.WORLD_FRAME,
+                             physicsClientId=c)
+        self._f = np.array((-f0, -f1, -f2))
         # grip: a bounded torque that keeps the object level about the horizontal axes (a hand closed on an
-        # edge resists roll; without it four collinear grasp points would let a board roll freely)
+        # edge resists roll; without it four collinear grasp points would let a board roll freely):
+        # tau = kr (z_y, −z_x, 0) − dr (ω_x, ω_y, 0), at most tmax
         kr, dr, tmax = self.grip
         if kr > 0:
-            z = rot[:, 2]
-            tau = kr * np.array([z[1], -z[0], 0.0]) - dr * np.array([ang[0], ang[1], 0.0])
-            n = math.hypot(tau[0], tau[1])
+            z0, z1 = kin.z_xy
+            t0, t1, t2 = kr * z1 - dr * a0, kr * -z0 - dr * a1, kr * 0.0 - dr * 0.0
+            n = math.hypot(t0, t1)
             if n > tmax:
-                tau *= tmax / n
-            p.applyExternalTorque(self.obj, -1, tau.tolist(), p.WORLD_FRAME, physicsClientId=self.client)
-            p.applyExternalTorque(self.body, self.link, (-tau).tolist(), p.WORLD_FRAME, physicsClientId=self.client)
+                s = tmax / n
+                t0, t1, t2 = t0 * s, t1 * s, t2 * s
+            p.applyExternalTorque(self.obj, -1, (t0, t1, t2), p.WORLD_FRAME, physicsClientId=c)
+            p.applyExternalTorque(self.body, self.link, (-t0, -t1, -t2), p.WORLD_FRAME, physicsClientId=c)
 
     def force(self) -> np.ndarray:
         return self._f.copy() if self.held else np.zeros(3)

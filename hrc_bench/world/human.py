@@ -150,21 +150,26 @@ class HumanBody:
     def pre_step(self, dt: float) -> None:
         """Advance the lag and the reference by one physics step and move the constraints."""
         ref = self.ref_u = self.shaper.step(dt)
-        a = 1.0 - math.exp(-dt / self.cfg.tau)
-        target = ref[:3].copy()
-        if self.grasps and self.cfg.admittance_damping > 0:
-            f = self.grasps[0].force() + self.grasps[1].force()
-            c, s = math.cos(self.ref[2]), math.sin(self.ref[2])
-            dv = np.array([c * f[0] + s * f[1], -s * f[0] + c * f[1]]) / self.cfg.admittance_damping
+        cfg = self.cfg
+        a = 1.0 - math.exp(-dt / cfg.tau)
+        # in floats, operation for operation as the (3,) array arithmetic it replaces (same bits, less overhead)
+        t0, t1, t2 = ref[:3].tolist()
+        x, y, yaw = self.ref.tolist()
+        c, s = math.cos(yaw), math.sin(yaw)
+        if self.grasps and cfg.admittance_damping > 0:
+            (fa0, fa1, _), (fb0, fb1, _) = (g._f.tolist() if g.held else (0.0, 0.0, 0.0) for g in self.grasps)
+            f0, f1 = fa0 + fb0, fa1 + fb1
+            b, m = cfg.admittance_damping, cfg.admittance_max
+            d0, d1 = (c * f0 + s * f1) / b, (-s * f0 + c * f1) / b
             if self.yield_gain != 1.0:      # the partner model plants its feet (0) or yields as usual (1)
-                dv *= self.yield_gain
-            target[:2] += np.clip(dv, -self.cfg.admittance_max, self.cfg.admittance_max)
-        self.vel += a * (target - self.vel)
+                d0, d1 = d0 * self.yield_gain, d1 * self.yield_gain
+            t0 += min(max(d0, -m), m)
+            t1 += min(max(d1, -m), m)
+        v0, v1, v2 = self.vel.tolist()
+        v0, v1, v2 = v0 + a * (t0 - v0), v1 + a * (t1 - v1), v2 + a * (t2 - v2)
+        self.vel = np.array((v0, v1, v2))
         self.com, self.pitch = ref[C.HCOM], ref[C.PITCH]
-        c, s = math.cos(self.ref[2]), math.sin(self.ref[2])
-        self.ref[0] += (c * self.vel[0] - s * self.vel[1]) * dt
-        self.ref[1] += (s * self.vel[0] + c * self.vel[1]) * dt
-        self.ref[2] += self.vel[2] * dt
+        self.ref = np.array((x + (c * v0 - s * v1) * dt, y + (s * v0 + c * v1) * dt, yaw + v2 * dt))
         pose = self._apply()
         self.apply_hands(pose)
         if self.figure is not None:
@@ -204,19 +209,23 @@ class HumanBody:
         """(2, 3) hand points in the body (CoM) frame, clipped to the arm's reach from each shoulder."""
         drop = self.com - COM_HEIGHT
         lean = math.sin(self.pitch) * (SHOULDER_HEIGHT - COM_HEIGHT)
-        out = np.empty((2, 3))
-        off = np.array([lean, 0.0, drop])
         z = self._z0 + drop
-        for i, (dp, side) in enumerate(((self.ref_u[C.LEFT], 1.0), (self.ref_u[C.RIGHT], -1.0))):
-            target = self.hand_base[i] + dp + off
-            shoulder = np.array([lean, side * SHOULDER_HALF, SHOULDER_HEIGHT + drop])
-            d = target - shoulder
-            n = math.sqrt(d.dot(d))  # = np.linalg.norm(d)
-            if n > ARM_REACH:
-                target = shoulder + d * (ARM_REACH / n)
-            out[i] = target
-        out[:, 2] -= z  # minus (0, 0, z): x and y are unchanged, as they were
-        return out
+        rows = []
+        # in floats, operation for operation as the (3,) array arithmetic it replaces (same bits, less overhead)
+        for (b0, b1, b2), (p0, p1, p2), side in zip(self.hand_base.tolist(),
+                                                    (self.ref_u[C.LEFT].tolist(), self.ref_u[C.RIGHT].tolist()),
+                                                    (1.0, -1.0)):
+            t0, t1, t2 = b0 + p0 + lean, b1 + p1 + 0.0, b2 + p2 + drop   # hand_base + dp + (lean, 0, drop)
+            s0, s1, s2 = lean, side * SHOULDER_HALF, SHOULDER_HEIGHT + drop
+            d0, d1, d2 = t0 - s0, t1 - s1, t2 - s2
+            if d0 * d0 + d1 * d1 + d2 * d2 > (0.999 * ARM_REACH) ** 2:  # near or beyond reach: |d| as np.dot sums it
+                d = np.array((d0, d1, d2))
+                n = math.sqrt(d.dot(d))
+                if n > ARM_REACH:
+                    k = ARM_REACH / n
+                    t0, t1, t2 = s0 + d0 * k, s1 + d1 * k, s2 + d2 * k
+            rows.append((t0, t1, t2 - z))   # minus (0, 0, z): x and y are unchanged, as they were
+        return np.array(rows)
 
     def _apply(self, reset: bool = False) -> tuple:
         """Move the base constraint to the reference; returns the body's measured (pos, orn)."""
@@ -230,10 +239,13 @@ class HumanBody:
         p.changeConstraint(self.cid, pos, orn, maxForce=self.cfg.base_force, physicsClientId=self.client)
         # pull the reference back if the body is held off it (the object or a wall pushes back)
         pose = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
-        err = np.array(pose[0][:2]) - self.ref[:2]
-        n = math.sqrt(err.dot(err))  # = np.linalg.norm(err)
-        if n > self.cfg.drift_limit:
-            self.ref[:2] += err * (1 - self.cfg.drift_limit / n)
+        e0, e1 = pose[0][0] - x, pose[0][1] - y
+        lim = self.cfg.drift_limit
+        if e0 * e0 + e1 * e1 > (0.999 * lim) ** 2:  # near or beyond the limit: |err| as np.dot sums it
+            err = np.array(pose[0][:2]) - self.ref[:2]
+            n = math.sqrt(err.dot(err))  # = np.linalg.norm(err)
+            if n > lim:
+                self.ref[:2] += err * (1 - lim / n)
         return pose
 
     def apply_hands(self, pose: tuple | None = None) -> None:
@@ -246,7 +258,7 @@ class HumanBody:
         rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
         hands = np.asarray(pos) + self._hand_points() @ rot.T
         for g, h in zip(self.grasps, hands):
-            g.apply(h, np.asarray(vel))
+            g.apply(h, vel)
 
     def hand_world(self) -> np.ndarray:
         """(2, 3) where the hands are commanded to be, world frame [m]."""

@@ -225,7 +225,7 @@ class World:
         states = p.getLinkStates(self.g1.body_id, list(self.g1.hand_links), computeLinkVelocity=1,
                                  physicsClientId=self.client)
         for g, ls in zip(self.g1_grasps, states):
-            g.apply(np.asarray(ls[4]), np.asarray(ls[6]))
+            g.apply(ls[4], ls[6])
         t3 = clock()
         self.scene.step()
         for hook in self.tick_hooks:
