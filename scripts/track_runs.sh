@@ -14,6 +14,12 @@
 #   TAG=rv2 TRAIN_ARGS="--reward v2" nohup scripts/track_runs.sh 100k ppo:0 > runs/track100k/log-rv2.txt 2>&1 &
 #
 # trains into runs/track100k/ppo-rv2-s0 with `--reward v2` added to every `hrc-bench train`.
+#
+# EVALS=1 then scores each finished run for the board, in the `eval` profile, each evaluation resumable:
+# RUN/export.pt (the evaluation-only checkpoint that gets committed as agents/checkpoints/TRACK/AGENT-sSEED.pt),
+# then `hrc-bench evaluate --checkpoint RUN/export.pt --track TRACK --train-seed SEED` on the full test-id and
+# test-ood manifests and on protocol v2's train split (partner generalization) into RUN/eval/SPLIT. Run it in
+# a clean clone (runs/ is ignored, so the records say git_dirty false) and `hrc-bench submit` them from main.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib_train.sh
@@ -28,5 +34,13 @@ for entry in "$@"; do
         --workers "$WORKERS" --seed "$seed" "${extra[@]}"
     echo "== curve $agent seed $seed ($(date -u +%F\ %H:%M))"
     hrc-bench curve "$run" --workers "$WORKERS" --no-progress
+    [[ "${EVALS:-0}" == 1 ]] || continue
+    [[ -f "$run/export.pt" ]] || python -c "import sys; from hrc_bench_agents.common.trainer import export_policy; \
+export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$run/export.pt"
+    for split in test-id test-ood train; do
+        echo "== evaluate $agent seed $seed on $split ($(date -u +%F\ %H:%M))"
+        hrc-bench evaluate --agent "$agent" --checkpoint "$run/export.pt" --track "$track" --train-seed "$seed" \
+            --protocol v2 --split "$split" --workers "$WORKERS" --out "$run/eval/$split" --no-progress
+    done
 done
 echo "== done ($(date -u +%F\ %H:%M))"
