@@ -1,4 +1,5 @@
-"""The item-5 probes' own pieces (scripts/probe_force_observability.py, scripts/probe_exploration_noise.py)."""
+"""The item-5 probes' own pieces (scripts/probe_force_observability.py, scripts/probe_exploration_noise.py,
+scripts/probe_distillation.py)."""
 import sys
 from pathlib import Path
 
@@ -6,6 +7,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 
+import probe_distillation as distill  # noqa: E402
 import probe_exploration_noise as noise  # noqa: E402
 import probe_force_observability as force  # noqa: E402
 
@@ -127,3 +129,27 @@ def test_training_baseline_episodes_end_with_an_outcome_whatever_the_worker_coun
     for e in eps:
         assert e["steps"] > 0 and isinstance(e["success"], bool)
         assert (e["failure"] is None) == e["success"]
+
+
+def test_the_student_fits_a_smooth_teacher_and_acts_as_its_fit_clipped(tmp_path):
+    pytest = __import__("pytest")
+    pytest.importorskip("torch")
+    rng = np.random.default_rng(0)
+    x = rng.normal(3.0, 2.0, (800, 210)).astype(np.float32)    # off-centre inputs: the standardization matters
+    w = rng.normal(0, 0.05, (210, 11))
+    y = np.tanh((x - 3.0) @ w).astype(np.float32)
+    info = distill.fit(x, y, tmp_path / "s.pt", epochs=40)
+    assert info["samples"] == 800 and info["held_out_r2"] > 0.8
+    student = distill.Student(str(tmp_path / "s.pt"))
+    assert student.controls == ("g1",) and student.config["samples"] == 800
+    a = student.act({"g1": x[0]})["g1"]
+    assert a.shape == (11,) and a.dtype == np.float32 and np.abs(a).max() <= 1.0
+    far = student.act({"g1": np.full(210, 1e4, np.float32)})["g1"]
+    assert np.abs(far).max() <= 1.0                                  # clipped to the action box
+
+
+def test_a_student_fitted_on_noise_explains_nothing_held_out(tmp_path):
+    __import__("pytest").importorskip("torch")
+    rng = np.random.default_rng(1)
+    x, y = rng.standard_normal((800, 210)).astype(np.float32), rng.standard_normal((800, 11)).astype(np.float32)
+    assert distill.fit(x, y, tmp_path / "n.pt", epochs=20)["held_out_r2"] < 0.1
