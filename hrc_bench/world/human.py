@@ -157,7 +157,7 @@ class HumanBody:
         x, y, yaw = self.ref.tolist()
         c, s = math.cos(yaw), math.sin(yaw)
         if self.grasps and cfg.admittance_damping > 0:
-            (fa0, fa1, _), (fb0, fb1, _) = (g._f.tolist() if g.held else (0.0, 0.0, 0.0) for g in self.grasps)
+            (fa0, fa1, _), (fb0, fb1, _) = (g.force().tolist() for g in self.grasps)
             f0, f1 = fa0 + fb0, fa1 + fb1
             b, m = cfg.admittance_damping, cfg.admittance_max
             d0, d1 = (c * f0 + s * f1) / b, (-s * f0 + c * f1) / b
