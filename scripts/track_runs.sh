@@ -20,6 +20,8 @@
 # then `hrc-bench evaluate --checkpoint RUN/export.pt --track TRACK --train-seed SEED` on the full test-id and
 # test-ood manifests and on protocol v2's train split (partner generalization) into RUN/eval/SPLIT. Run it in
 # a clean clone (runs/ is ignored, so the records say git_dirty false) and `hrc-bench submit` them from main.
+# Commit a byte copy of export.pt (cp): torch.save writes the file's name into its archive, so an export
+# made under another name has another SHA-256 than the one the records hold.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib_train.sh
