@@ -1,9 +1,26 @@
-"""Planar geometry shared by the engine: angle wrapping, 2-D rotation, closest point on a polyline."""
+"""Planar geometry shared by the engine: angle wrapping, 2-D rotation, closest point on a polyline, a norm
+checked against a bound."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+
+def norm_beyond(bound: float, *xs: float) -> float | None:
+    """|x| of the vector with components ``xs`` if it exceeds ``bound``, else None.
+
+    The hot paths (the grasp springs, the human's reach and drift limits) run on Python floats but must keep
+    the array code's bits: below 0.999·bound, where rounding cannot matter, a plain sum of squares decides;
+    near or over it |x| is taken as the array code took it, ``sqrt(np.dot(x, x))`` (BLAS's own summation)."""
+    sq = 0.0
+    for x in xs:
+        sq += x * x
+    if sq <= (0.999 * bound) ** 2:
+        return None
+    v = np.array(xs)
+    n = math.sqrt(v.dot(v))
+    return n if n > bound else None
 
 
 def wrap(a):

@@ -31,12 +31,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 from probe_drifters import paired_table     # scripts/ is on sys.path when this file runs as a script
+from probe_training_baseline import progress_map
 
 from hrc_bench.evaluation.manifest import build_manifest_v2
 
@@ -122,13 +121,7 @@ def play(job) -> dict:
 
 
 def play_all(specs, student, label, workers, what) -> list[dict]:
-    t0, out = time.time(), []
-    jobs = [(s, student, label) for s in specs]
-    with ProcessPoolExecutor(workers) as pool:
-        for k, e in enumerate(pool.map(play, jobs)):
-            out.append(e)
-            print(f"  {what}: {k + 1}/{len(specs)} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
-    return out
+    return progress_map(play, [(s, student, label) for s in specs], workers, what)
 
 
 def fit(x: np.ndarray, y: np.ndarray, path: Path, epochs: int, seed: int = 0) -> dict:

@@ -82,13 +82,18 @@ def _play_one(job) -> dict:
 def play_condition(name: str, specs: list, sigma: float = 0.0, workers: int = 1) -> list[dict]:
     """``play_env`` on every spec under condition ``name``, in ``workers`` processes; outcomes in spec order
     (each episode is seeded by its spec, so the worker count changes no outcome)."""
-    t0, eps = time.time(), []
-    jobs = [(spec, name, sigma) for spec in specs]
+    return progress_map(_play_one, [(spec, name, sigma) for spec in specs], workers, name)
+
+
+def progress_map(fn, jobs: list, workers: int, what: str) -> list:
+    """``[fn(job) for job in jobs]`` in ``workers`` processes (in this one for 1), in order, printing progress
+    to stderr; the item-5 probes' one pool."""
+    t0, out = time.time(), []
     with ProcessPoolExecutor(workers) if workers > 1 else _Serial() as pool:
-        for k, e in enumerate(pool.map(_play_one, jobs)):
-            eps.append(e)
-            print(f"  {name}: {k + 1}/{len(specs)} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
-    return eps
+        for k, e in enumerate(pool.map(fn, jobs)):
+            out.append(e)
+            print(f"  {what}: {k + 1}/{len(jobs)} ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+    return out
 
 
 class _Serial:

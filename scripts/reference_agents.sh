@@ -23,8 +23,7 @@ for entry in "$@"; do
     train_once "$run" "$agent seed $seed, $steps steps" --agent "$agent" --steps "$steps" --envs "$ENVS" \
         --workers "$WORKERS" --seed "$seed" --init-log-std "$INIT_LOG_STD" --checkpoint-every 5 --no-progress
     if [[ ! -f "$ckpt" || "$run/checkpoint_last.pt" -nt "$ckpt" ]]; then   # (re)export a newer training run
-        python -c "import sys; from hrc_bench_agents.common.trainer import export_policy; \
-export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$ckpt"
+        export_policy "$run/checkpoint_last.pt" "$ckpt"
         cp "$run/config.json" "agents/checkpoints/${agent}-s${seed}.config.json"
     fi
     if [[ "${COMMIT:-0}" == 1 ]]; then

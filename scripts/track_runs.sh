@@ -37,8 +37,7 @@ for entry in "$@"; do
     echo "== curve $agent seed $seed ($(date -u +%F\ %H:%M))"
     hrc-bench curve "$run" --workers "$WORKERS" --no-progress
     [[ "${EVALS:-0}" == 1 ]] || continue
-    [[ -f "$run/export.pt" ]] || python -c "import sys; from hrc_bench_agents.common.trainer import export_policy; \
-export_policy(sys.argv[1], sys.argv[2])" "$run/checkpoint_last.pt" "$run/export.pt"
+    [[ -f "$run/export.pt" ]] || export_policy "$run/checkpoint_last.pt" "$run/export.pt"
     for split in test-id test-ood train; do
         echo "== evaluate $agent seed $seed on $split ($(date -u +%F\ %H:%M))"
         hrc-bench evaluate --agent "$agent" --checkpoint "$run/export.pt" --track "$track" --train-seed "$seed" \

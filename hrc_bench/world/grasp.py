@@ -11,6 +11,8 @@ import math
 import numpy as np
 import pybullet as p
 
+from hrc_bench.geometry import norm_beyond
+
 
 class ObjectKinematics:
     """The object's pose and velocity read once per physics step and shared by all grasps on it.
@@ -92,13 +94,10 @@ class SpringGrasp:
         f0 = k * (h0 - g0) + d * (v0 - (l0 + (a1 * r2 - a2 * r1)))
         f1 = k * (h1 - g1) + d * (v1 - (l1 + (a2 * r0 - a0 * r2)))
         f2 = k * (h2 - g2) + d * (v2 - (l2 + (a0 * r1 - a1 * r0)))
-        if f0 * f0 + f1 * f1 + f2 * f2 > (0.999 * self.max_force) ** 2:
-            # near or over the bound: |F| exactly as before (np.dot's own summation), then the scaling
-            f = np.array((f0, f1, f2))
-            n = math.sqrt(f.dot(f))
-            if n > self.max_force:
-                s = self.max_force / n
-                f0, f1, f2 = f0 * s, f1 * s, f2 * s
+        n = norm_beyond(self.max_force, f0, f1, f2)
+        if n is not None:
+            s = self.max_force / n
+            f0, f1, f2 = f0 * s, f1 * s, f2 * s
         c = self.client
         p.applyExternalForce(self.obj, -1, (f0, f1, f2), (g0, g1, g2), p.WORLD_FRAME, physicsClientId=c)
         p.applyExternalForce(self.body, self.link, (-f0, -f1, -f2), (h0, h1, h2), p.WORLD_FRAME,

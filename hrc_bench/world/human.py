@@ -37,6 +37,7 @@ import pybullet as p
 
 from hrc_bench.control import command as C
 from hrc_bench.control.shaper import CommandShaper
+from hrc_bench.geometry import norm_beyond
 from hrc_bench.world.scene import HUMAN, quat_yaw, set_group
 
 STATURE, MASS, COM_HEIGHT = 1.75, 75.0, 0.97
@@ -218,12 +219,10 @@ class HumanBody:
             t0, t1, t2 = b0 + p0 + lean, b1 + p1 + 0.0, b2 + p2 + drop   # hand_base + dp + (lean, 0, drop)
             s0, s1, s2 = lean, side * SHOULDER_HALF, SHOULDER_HEIGHT + drop
             d0, d1, d2 = t0 - s0, t1 - s1, t2 - s2
-            if d0 * d0 + d1 * d1 + d2 * d2 > (0.999 * ARM_REACH) ** 2:  # near or beyond reach: |d| as np.dot sums it
-                d = np.array((d0, d1, d2))
-                n = math.sqrt(d.dot(d))
-                if n > ARM_REACH:
-                    k = ARM_REACH / n
-                    t0, t1, t2 = s0 + d0 * k, s1 + d1 * k, s2 + d2 * k
+            n = norm_beyond(ARM_REACH, d0, d1, d2)
+            if n is not None:
+                k = ARM_REACH / n
+                t0, t1, t2 = s0 + d0 * k, s1 + d1 * k, s2 + d2 * k
             rows.append((t0, t1, t2 - z))   # minus (0, 0, z): x and y are unchanged, as they were
         return np.array(rows)
 
@@ -239,13 +238,10 @@ class HumanBody:
         p.changeConstraint(self.cid, pos, orn, maxForce=self.cfg.base_force, physicsClientId=self.client)
         # pull the reference back if the body is held off it (the object or a wall pushes back)
         pose = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
-        e0, e1 = pose[0][0] - x, pose[0][1] - y
         lim = self.cfg.drift_limit
-        if e0 * e0 + e1 * e1 > (0.999 * lim) ** 2:  # near or beyond the limit: |err| as np.dot sums it
-            err = np.array(pose[0][:2]) - self.ref[:2]
-            n = math.sqrt(err.dot(err))  # = np.linalg.norm(err)
-            if n > lim:
-                self.ref[:2] += err * (1 - lim / n)
+        n = norm_beyond(lim, pose[0][0] - x, pose[0][1] - y)
+        if n is not None:
+            self.ref[:2] += (np.array(pose[0][:2]) - self.ref[:2]) * (1 - lim / n)
         return pose
 
     def apply_hands(self, pose: tuple | None = None) -> None:
