@@ -20,7 +20,9 @@
 # then `hrc-bench evaluate --checkpoint RUN/export.pt --track TRACK --train-seed SEED` on the full test-id and
 # test-ood manifests and on protocol v2's train split (partner generalization) into RUN/eval/SPLIT. Run it in
 # a clean clone (runs/ is ignored, so the records say git_dirty false) and `hrc-bench submit` them from main.
-# Commit a byte copy of export.pt (cp): torch.save writes the file's name into its archive, so an export
+# A run outlives its checkout only when parked and committed before the session stops (scripts/park_runs.py park
+# runs/trackTRACK); this script restores each run folder it is given from its parked copy when the folder is
+# missing. Commit a byte copy of export.pt (cp): torch.save writes the file's name into its archive, so an export
 # made under another name has another SHA-256 than the one the records hold.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,6 +34,7 @@ read -r -a extra <<<"${TRAIN_ARGS:-}"
 for entry in "$@"; do
     IFS=: read -r agent seed <<<"$entry"
     run="runs/track${track}/${agent}${TAG:+-$TAG}-s${seed}"
+    python scripts/park_runs.py restore "$run"     # a run parked by an earlier checkout continues here
     train_once "$run" "$agent seed $seed on track $track ${TRAIN_ARGS:-}" --agent "$agent" --track "$track" \
         --workers "$WORKERS" --seed "$seed" "${extra[@]}"
     echo "== curve $agent seed $seed ($(date -u +%F\ %H:%M))"

@@ -1,0 +1,113 @@
+"""Park track runs in the repository so that they outlive the checkout they ran in, and bring them back (#17).
+
+A track run trains in ``runs/trackTRACK/AGENT-sSEED/`` (scripts/track_runs.sh), which git ignores; a session's
+processes and untracked files end with it, and only what was committed on main reaches the next one. Training
+a 100k run costs ~1.9 h and its evaluations ~2 h more, longer than what is left of most sessions, so before a
+session stops each unfinished run is parked, and committed:
+
+    python scripts/park_runs.py park /work/fresh/runs/track100k      # → agents/checkpoints/parked/track100k/
+    git add agents/checkpoints/parked && git commit -m "Park ..."
+
+``park`` copies, for every run folder under SRC, what continuing it needs and nothing the run can rebuild:
+
+* every file of the run (config.json, DONE, the TensorBoard log, export.pt, the curve's and the evaluations'
+  run folders with their episode logs), except
+* the periodic ``checkpoints/iter_*.pt`` that are not a learning-curve milestone (``hrc-bench curve`` evaluates
+  only the first checkpoint at or past 25/50/75/100 % of the budget: agents/cli_curve.py ``milestones``),
+* ``checkpoint_last.pt`` once the run is DONE (it is then a copy of the 100 % milestone), and
+* an evaluation's ``.writer`` lock and any ``*.tmp`` file (a write in progress).
+
+The parked copy replaces the one parked before. ``restore RUN`` copies ``agents/checkpoints/parked/trackTRACK/
+NAME`` to a run folder RUN that does not exist yet; scripts/track_runs.sh calls it for each run it is given, so
+the same queue line in a new checkout resumes training from the parked ``checkpoint_last.pt`` (iterations since
+the last checkpoint are lost, as with any interruption), skips a DONE run's training, and resumes its curve and
+evaluations where their episode logs end. Once a run has landed (its export committed as agents/checkpoints/
+TRACK/AGENT-sSEED.pt, its records submitted, its curve under docs/curves/), ``drop`` removes its parked copy.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PARKED = ROOT / "agents" / "checkpoints" / "parked"
+
+
+def parked_dir(run: Path) -> Path:
+    """Where run folder ``runs/trackT/NAME`` is parked: ``agents/checkpoints/parked/trackT/NAME``."""
+    return PARKED / run.parent.name / run.name
+
+
+def keep(run: Path) -> list[Path]:
+    """The files of ``run`` (paths relative to it) that ``park`` copies (module docstring)."""
+    from hrc_bench_agents.cli_curve import milestones
+
+    done = (run / "DONE").exists()
+    _, points, _ = milestones(run)
+    wanted = {Path(p["checkpoint"]).name for p in points}
+    out = []
+    for f in sorted(p for p in run.rglob("*") if p.is_file()):
+        rel = f.relative_to(run)
+        if f.name == ".writer" or f.suffix == ".tmp":
+            continue
+        if rel.parts[0] == "checkpoints" and f.name not in wanted:
+            continue
+        if rel == Path("checkpoint_last.pt") and done:
+            continue
+        out.append(rel)
+    return out
+
+
+def park(src: Path, log=print) -> list[Path]:
+    """Park every run folder directly under ``src`` (one holding a config.json); returns the parked folders."""
+    parked = []
+    for run in sorted(p for p in src.iterdir() if (p / "config.json").is_file()):
+        dst = parked_dir(run)
+        tmp = dst.with_name(dst.name + ".parking")
+        shutil.rmtree(tmp, ignore_errors=True)
+        files = keep(run)
+        for rel in files:
+            (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(run / rel, tmp / rel)
+        shutil.rmtree(dst, ignore_errors=True)
+        tmp.rename(dst)
+        size = sum((dst / rel).stat().st_size for rel in files)
+        log(f"{run} → {dst.relative_to(ROOT)}: {len(files)} files, {size / 1e6:.1f} MB"
+            f"{' (DONE)' if (run / 'DONE').exists() else ''}")
+        parked.append(dst)
+    return parked
+
+
+def restore(run: Path, log=print) -> bool:
+    """Copy the parked copy of ``run`` into place when ``run`` does not exist; whether it did."""
+    src = parked_dir(run)
+    if run.exists() or not src.is_dir():
+        return False
+    shutil.copytree(src, run)
+    log(f"{src.relative_to(ROOT)} → {run} (restored)")
+    return True
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    sub.add_parser("park", help="park every run folder under SRC").add_argument("src", type=Path)
+    sub.add_parser("restore", help="restore RUN from its parked copy if RUN does not exist").add_argument(
+        "run", type=Path)
+    sub.add_parser("drop", help="remove RUN's parked copy (once it has landed)").add_argument("run", type=Path)
+    a = ap.parse_args(argv)
+    if a.cmd == "park":
+        if not a.src.is_dir():
+            ap.error(f"{a.src} is not a folder")
+        park(a.src)
+    elif a.cmd == "restore":
+        restore(a.run)
+    else:
+        shutil.rmtree(parked_dir(a.run), ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""scripts/park_runs.py: what a parked run keeps, and that a restored run resumes from what was parked."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import park_runs  # noqa: E402
+from hrc_bench_agents.common.trainer import FORMAT, checkpoint_due, load_checkpoint  # noqa: E402
+from hrc_bench_agents.common.config import TrainConfig  # noqa: E402
+
+
+@pytest.fixture
+def parked(tmp_path, monkeypatch):
+    monkeypatch.setattr(park_runs, "PARKED", tmp_path / "parked")
+    monkeypatch.setattr(park_runs, "ROOT", tmp_path)
+    return tmp_path / "parked"
+
+
+def fake_run(run: Path, last_iter: int, total: int = 10_240, batch: int = 512, done: bool = False) -> list[int]:
+    """A run folder as hrc-bench train leaves it after ``last_iter`` iterations: the checkpoints that
+    ``checkpoint_due`` writes (every 4 iterations here, and the milestones), checkpoint_last.pt, a TB log, an
+    evaluation folder with its lock; returns the iterations that have a checkpoint."""
+    cfg = TrainConfig(total_steps=total, checkpoint_every=4)
+    run.mkdir(parents=True)
+    (run / "config.json").write_text(json.dumps({"agent": "happo", "total_steps": total, "seed": 0}))
+    its = [i for i in range(1, last_iter + 1) if checkpoint_due(cfg, i, i * batch)]
+    if done and its[-1] != last_iter:
+        its.append(last_iter)
+    for i in its:
+        state = {"format": FORMAT, "agent": "happo", "iteration": i, "global_step": i * batch, "w": torch.ones(3) * i}
+        (run / "checkpoints").mkdir(exist_ok=True)
+        torch.save(state, run / "checkpoints" / f"iter_{i:06d}.pt")
+        torch.save(state, run / "checkpoint_last.pt")
+    (run / "tb").mkdir()
+    (run / "tb" / "events.out.tfevents.1").write_bytes(b"tb")
+    ev = run / "eval" / "test-id"
+    ev.mkdir(parents=True)
+    (ev / "episodes.jsonl").write_text('{"episode": 0}\n')
+    (ev / ".writer").write_text("123")
+    (ev / "result.json.tmp").write_text("{")
+    if done:
+        (run / "DONE").touch()
+    return its
+
+
+def test_park_keeps_milestones_last_checkpoint_logs_and_evaluations_and_nothing_else(tmp_path, parked):
+    run = tmp_path / "runs" / "track100k" / "happo-s0"
+    its = fake_run(run, last_iter=13)         # 13 × 512 = 6,656 of 10,240 steps: 25 and 50 % reached
+    assert its == [4, 5, 8, 10, 12]           # every 4 iterations, and the first at or past 25 % (5) and 50 % (10)
+    park_runs.park(run.parent, log=lambda *_: None)
+    dst = parked / "track100k" / "happo-s0"
+    got = sorted(str(p.relative_to(dst)) for p in dst.rglob("*") if p.is_file())
+    assert got == ["checkpoint_last.pt", "checkpoints/iter_000005.pt", "checkpoints/iter_000010.pt",
+                   "config.json", "eval/test-id/episodes.jsonl", "tb/events.out.tfevents.1"]
+    assert load_checkpoint(dst / "checkpoint_last.pt")["iteration"] == 12
+
+
+def test_a_done_run_parks_without_checkpoint_last_and_parking_again_replaces_the_copy(tmp_path, parked):
+    run = tmp_path / "runs" / "track100k" / "ppo-s1"
+    fake_run(run, last_iter=20, done=True)
+    dst = parked / "track100k" / "ppo-s1"
+    (dst / "stale").mkdir(parents=True)
+    (dst / "stale" / "old.pt").write_bytes(b"x")
+    park_runs.park(run.parent, log=lambda *_: None)
+    got = sorted(str(p.relative_to(dst)) for p in dst.rglob("*") if p.is_file())
+    assert "DONE" in got and "checkpoint_last.pt" not in got and not (dst / "stale").exists()
+    assert [p for p in got if p.startswith("checkpoints/")] == [
+        f"checkpoints/iter_{i:06d}.pt" for i in (5, 10, 15, 20)]
+
+
+def test_restore_brings_a_parked_run_back_only_where_none_is(tmp_path, parked, monkeypatch):
+    run = tmp_path / "runs" / "track100k" / "happo-s0"
+    fake_run(run, last_iter=13)
+    park_runs.park(run.parent, log=lambda *_: None)
+    assert park_runs.restore(run, log=lambda *_: None) is False      # the run is there: nothing is touched
+    other = tmp_path / "clone" / "runs" / "track100k" / "happo-s0"
+    assert park_runs.restore(other, log=lambda *_: None) is True
+    assert load_checkpoint(other / "checkpoint_last.pt")["iteration"] == 12
+    assert (other / "eval" / "test-id" / "episodes.jsonl").read_text() == '{"episode": 0}\n'
+    assert park_runs.restore(tmp_path / "runs" / "track100k" / "never-parked", log=lambda *_: None) is False
+
+
+def test_the_cli_refuses_a_missing_source(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "scripts" / "park_runs.py"), "park", str(tmp_path / "nope")],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "is not a folder" in p.stderr
