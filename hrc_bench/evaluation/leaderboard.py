@@ -1110,7 +1110,11 @@ def board_warnings(recs: list[dict], current: str | None = None) -> list[BoardWa
                         f"(behaviour digest {str(current)[:12]}; `hrc-bench digest`): re-evaluate them before "
                         "comparing them with new rows:", stale_rows(recs, current)),
            BoardWarning("records evaluated on different episodes",
-                   "These rows are not directly comparable (different manifest digests):", _mismatch_lines(recs)),
+                   "These rows are not directly comparable (different manifest digests):",
+                   # a cross-play cell runs one block of the manifest by design and is compared only inside
+                   # the cross-play matrix, paired by episode: its episodes are checked against the other cells
+                   _mismatch_lines([r for r in recs if not crossplay.is_crossplay(r)])
+                   + _mismatch_lines([r for r in recs if crossplay.is_crossplay(r)])),
            BoardWarning("records made with a differently behaving engine",
                    "These rows ran an engine that behaves differently on the canonical rollouts "
                    "(`package.behaviour_digest`: simulation, control, task, partner or cognition code, or the "

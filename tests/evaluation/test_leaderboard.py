@@ -545,6 +545,18 @@ def test_crossplay_matrix_sets_self_play_beside_other_humans_and_the_scripted_pa
     assert "Cross-play, split test" in (tmp_path / "index.html").read_text()
 
 
+def test_a_crossplay_block_is_no_manifest_mismatch_with_full_records_but_is_one_among_cells(tmp_path):
+    """Cross-play cells run one block of the manifest (the G1's full record holds more episodes): that is not
+    warned about; two cells on different episodes are."""
+    write(tmp_path, "happo.json", make_record("happo-v0", {"S11": 50}, n=40, train_seed=0))
+    write(tmp_path, "xp1.json", _crossplay("happo-s0", "happo-s0", 75, n=20))
+    assert "different episodes" not in leaderboard.render(tmp_path).readme.read_text()
+    write(tmp_path, "xp2.json", _crossplay("happo-s0", "ippo-s1", 25, n=10))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    lines = md.split("records evaluated on different episodes")[1]
+    assert "xp-happo-s0-ippo-s1-v0" in lines and "happo-v0" not in lines.split("\n## ")[0]
+
+
 def test_train_split_records_of_protocol_v2_fill_the_generalization_table_only(tmp_path, monkeypatch):
     monkeypatch.setattr(leaderboard.rec_mod, "load", lambda p: json.loads(Path(p).read_text()))
     # robot-script: 60 / 50 / 40 % on train / test-id / test-ood; happo: 90 / 70 / 40 %
