@@ -11,6 +11,7 @@ import functools
 import importlib
 import sys
 import time
+import types
 
 from hrc_bench.task.reward import VERSIONS as REWARD_VERSIONS, RewardConfig
 from hrc_bench_agents.common.config import BACKENDS, SCENARIOS, TrainConfig
@@ -66,16 +67,27 @@ class TaskCycleEnv:
     together take the tasks in order, 0, 1, 2, …, so every scenario and every partner is trained on,
     whatever N is. A task change switches the env's scenario and partner in place (``HRCCore.set_task``; the
     reset rebuilds the world as for any reset) instead of building a new env (0.35–0.9 s).
+
+    With ``human_lets_go`` (a learned human only) the learner's human lets go of the object as the task's
+    partner model would: that model's ``ForceTolerance`` (its drawn ``tolerance_n`` and ``patience_s``,
+    humans/base.py), reset with it at every reset, judges each policy period's internal force (the env's
+    ``privileged_state``, what a scripted partner feels), and once it lets go every later step asks
+    ``human_grip=False``, one step after the period that exceeded the limit, as a scripted partner's next act
+    does. It ignores a role-switch partner's role (the learned human has none).
     """
 
     metadata = {"name": "hrc_bench_task_cycle_v0"}
 
     def __init__(self, tasks: list, offset: int, stride: int, anchors: str, learners: tuple[str, ...],
-                 profile: str = "eval", reward: str = RewardConfig.version):
+                 profile: str = "eval", reward: str = RewardConfig.version, human_lets_go: bool = False):
         if not tasks:
             raise ValueError("TaskCycleEnv needs at least one (scenario, partner) task")
+        if human_lets_go and "human" not in learners:
+            raise ValueError("human_lets_go needs a learned human (learners without 'human': the scripted "
+                             "partner lets go by itself)")
         self.tasks, self.offset, self.stride = list(tasks), int(offset), max(int(stride), 1)
         self.anchors, self.learners, self.profile, self.reward = anchors, tuple(learners), profile, reward
+        self.human_lets_go, self.let_go = bool(human_lets_go), False
         self.episode = 0                      # episodes started
         self.task = None                      # the current task index
         self.env = self._build(self._task_index(0))
@@ -116,10 +128,19 @@ class TaskCycleEnv:
         if index != self.task:
             self._switch(index)
         self.episode += 1
+        self.let_go = False
         return self.env.reset(seed=seed, options=options)
 
     def step(self, actions):
-        return self.env.step(actions)
+        if not self.human_lets_go:
+            return self.env.step(actions)
+        out = self.env.step(actions, human_grip=False if self.let_go else None)
+        state = self.env.privileged_state()
+        if state is not None and not self.let_go:
+            period = types.SimpleNamespace(dt=self.env.core.world.dt_policy, internal_force=state["internal_force"])
+            tolerance = getattr(self.env.core.partner, "tolerance", None)   # a model without one never lets go
+            self.let_go = tolerance is not None and tolerance.feel(period) is False
+        return out
 
     def describe(self) -> dict:
         return self.env.describe()
@@ -142,13 +163,14 @@ def weighted_partners(partners: list[dict], weights: dict[str, int] | None) -> l
 
 
 def training_tasks(scenarios, partners: list[dict], learners: tuple[str, ...],
-                   weights: dict[str, int] | None = None) -> list:
+                   weights: dict[str, int] | None = None, keep_partners: bool = False) -> list:
     """Scenario-major list of (scenario, partner) tasks: consecutive tasks change the scenario, and the
     partner moves on after each round of scenarios; ``weights`` repeats the partners of some models
     (:func:`weighted_partners`). When the human learns too, no scripted partner ever acts, so the tasks
-    are the scenarios alone (one placeholder partner, no needless env rebuilds)."""
+    are the scenarios alone (one placeholder partner, no needless env rebuilds), unless ``keep_partners``
+    (``TrainConfig.human_lets_go``: the learned human lets go as each task's partner would)."""
     partners = weighted_partners(partners, weights)
-    if "human" in learners:
+    if "human" in learners and not keep_partners:
         partners = partners[:1]
     return [(scenarios[k % len(scenarios)], partners[(k // len(scenarios)) % len(partners)])
             for k in range(len(scenarios) * len(partners))]
@@ -159,14 +181,15 @@ V2_TRAIN_EPISODES = 630
 
 
 def v2_training_tasks(scenarios, learners: tuple[str, ...], weights: dict[str, int] | None = None,
-                      episodes: int = V2_TRAIN_EPISODES) -> list:
+                      episodes: int = V2_TRAIN_EPISODES, keep_partners: bool = False) -> list:
     """(scenario, partner) tasks from the protocol-v2 ``train`` manifest: every registered partner model,
     its parameters drawn per task as for evaluation (hrc_bench/humans/splits.py) with the train split's
     seeds, which no test split shares; ordered episode-major, so consecutive tasks change the scenario.
-    ``weights`` repeats the tasks of some models; with a learned human the scenarios alone."""
+    ``weights`` repeats the tasks of some models; with a learned human the scenarios alone, unless
+    ``keep_partners`` (as :func:`training_tasks`)."""
     from hrc_bench.evaluation.manifest import build_manifest_v2
     specs = sorted(build_manifest_v2(list(scenarios), "train", episodes), key=lambda s: (s.episode, s.scenario_id))
-    if "human" in learners:     # no scripted partner acts: one placeholder per scenario, as training_tasks
+    if "human" in learners and not keep_partners:  # no scripted partner acts: one placeholder per scenario
         return [(sid, dict(specs[0].partner)) for sid in scenarios]
     weights = weights or {}
     return [(s.scenario_id, dict(s.partner)) for s in specs for _ in range(int(weights.get(s.partner["model"], 1)))]
@@ -176,13 +199,15 @@ def default_env_fns(cfg: TrainConfig) -> list:
     """``cfg.num_envs`` factories of :class:`TaskCycleEnv` over every scenario of ``cfg.scenarios`` and
     every train partner (``cfg.partner_protocol``: v1's train list, or v2's per-episode train draws,
     :func:`v2_training_tasks`): sub-env i takes tasks i, i + N, i + 2N, …"""
+    keep = cfg.human_lets_go
     if cfg.partner_protocol == "v2":
-        tasks = v2_training_tasks(tuple(cfg.scenarios), tuple(cfg.learners), cfg.partner_weights)
+        tasks = v2_training_tasks(tuple(cfg.scenarios), tuple(cfg.learners), cfg.partner_weights, keep_partners=keep)
     else:
         from hrc_bench.humans.splits import partners
-        tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights)
+        tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights,
+                               keep_partners=keep)
     return [functools.partial(TaskCycleEnv, tasks, i, cfg.num_envs, cfg.anchors, tuple(cfg.learners), cfg.profile,
-                              cfg.reward)
+                              cfg.reward, cfg.human_lets_go)
             for i in range(cfg.num_envs)]
 
 
@@ -238,6 +263,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--partner-weights", type=parse_partner_weights, default={}, metavar="MODEL=N,...",
                         help="list each train partner of MODEL N times in the task cycle, e.g. drifter=3 "
                              "(ppo only: the MARL agents train beside a learned human)")
+    parser.add_argument("--human-lets-go", action="store_true",
+                        help="MARL agents: the learned human lets go of the object as each task's train partner "
+                             "would (its tolerance_n for patience_s), as scripted partners do in evaluation")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -272,7 +300,8 @@ def config_from_args(args) -> TrainConfig:
                        checkpoint_every=args.checkpoint_every, anchors=args.anchors,
                        profile=profile or TrainConfig.profile, init_log_std=args.init_log_std,
                        reward=getattr(args, "reward", TrainConfig.reward),
-                       partner_weights=dict(args.partner_weights), partner_protocol=partners or "v1", track=track)
+                       partner_weights=dict(args.partner_weights), partner_protocol=partners or "v1", track=track,
+                       human_lets_go=getattr(args, "human_lets_go", False))
 
 
 def run(args) -> int:

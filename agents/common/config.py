@@ -71,6 +71,9 @@ class TrainConfig:
     #: appears in the task cycle (absent: 1); over-samples hard partners. Needs a scripted partner (ppo).
     partner_protocol: str = "v1"              #: train partners: "v1" (the fixed train list) or "v2" (per-episode
     #: draws of the protocol-v2 train split, seeds disjoint from test-id)
+    human_lets_go: bool = False               #: with a learned human: it lets go of the object as the task's train
+    #: partner would (that partner's tolerance_n and patience_s, humans/base.py ForceTolerance), so the G1 meets
+    #: in training the force limit scripted partners have in evaluation; needs "human" in learners
     track: str | None = None                  #: training track (hrc_bench/evaluation/tracks.py): fixes total_steps,
     #: the profile and v2 partners; None: a run outside any track
     seed: int = 0                             #: seeds torch, numpy and the sub-envs
@@ -105,6 +108,9 @@ class TrainConfig:
         for model, w in self.partner_weights.items():
             if not isinstance(w, int) or isinstance(w, bool) or w < 1:
                 raise ValueError(f"partner_weights[{model!r}] must be an integer >= 1, got {w!r}")
+        if self.human_lets_go and "human" not in self.learners:
+            raise ValueError("human_lets_go makes a learned human let go, but the human does not learn "
+                             f"(learners {self.learners}); a scripted partner lets go by its own tolerance_n")
         if self.partner_weights and "human" in self.learners:
             raise ValueError("partner_weights need a scripted partner, but the human learns "
                              f"(learners {self.learners}); only the single-agent ppo trains with partner models")

@@ -116,3 +116,51 @@ def test_default_env_fns_oversample_the_weighted_model(monkeypatch):
         models.append(env.tasks[env.task][1]["model"])
     assert len(env.tasks) == 9 * (21 + 3 * 3)        # 7 models × 3 partners, drifters listed 4 times
     assert models.count("drifter") == 9 * 12 and models.count("follower") == 9 * 3
+
+
+TOUCHY = {"id": "touchy", "model": "follower", "params": {"tolerance_n": 0.5, "patience_s": 0.5}}
+
+
+def _pull_apart(env, steps=6):
+    """Step the G1 forward and the human back (a = ±1 on v_x) until the episode ends; (steps, last info,
+    the human grips asked)."""
+    env.reset(seed=0)
+    grips, info = [], {}
+    for k in range(steps):
+        a = np.zeros(11, np.float32)
+        _, _, term, trunc, info = env.step({"g1": a + np.eye(11, dtype=np.float32)[0],
+                                            "human": a - np.eye(11, dtype=np.float32)[0]})
+        grips.append(env.env.applied_actions()["human_grip"])
+        if term["g1"] or trunc["g1"]:
+            return k + 1, info, grips
+    return steps, info, grips
+
+
+def test_a_learned_human_lets_go_as_the_tasks_partner_would_only_when_asked():
+    """human_lets_go: the task's partner model's tolerance judges the internal force of each period; once it
+    lets go, the learner's human is made to let go on the next step, and the episode fails as a scripted
+    partner's would. Without it, the same pull changes nothing."""
+    kept = cli_train.TaskCycleEnv([("HRC-S11-v0", TOUCHY)], 0, 1, "oracle", ("g1", "human"), human_lets_go=True)
+    n, info, grips = _pull_apart(kept)
+    assert grips[0] is None and False in grips and info["g1"]["failure"] in ("drop", "release")
+    assert n < 6
+    kept.close()
+    plain = cli_train.TaskCycleEnv([("HRC-S11-v0", TOUCHY)], 0, 1, "oracle", ("g1", "human"))
+    _, info, grips = _pull_apart(plain, steps=n)
+    assert set(grips) == {None} and info["g1"].get("failure") not in ("drop", "release")
+    plain.close()
+
+
+def test_human_lets_go_keeps_each_tasks_partner_draw_and_needs_a_learned_human():
+    tasks = cli_train.v2_training_tasks(("HRC-S11-v0",), ("g1", "human"), episodes=7, keep_partners=True)
+    assert len(tasks) == 7 and len({p["id"] for _, p in tasks}) == 7         # one draw per episode, kept
+    assert len(cli_train.v2_training_tasks(("HRC-S11-v0",), ("g1", "human"), episodes=7)) == 1
+    cfg = TrainConfig(learners=("g1", "human"), human_lets_go=True, partner_protocol="v2", num_envs=2)
+    assert TrainConfig.from_dict(cfg.to_dict()).human_lets_go is True
+    assert TrainConfig.from_dict({k: v for k, v in cfg.to_dict().items() if k != "human_lets_go"}).human_lets_go is False
+    env = cli_train.default_env_fns(cfg)[0]
+    assert env.args[-1] is True and len(env.args[0]) > len(cfg.scenarios)
+    with pytest.raises(ValueError, match="human does not learn"):
+        TrainConfig(learners=("g1",), human_lets_go=True)
+    with pytest.raises(ValueError, match="needs a learned human"):
+        cli_train.TaskCycleEnv([("HRC-S11-v0", TOUCHY)], 0, 1, "oracle", ("g1",), human_lets_go=True)
