@@ -87,7 +87,7 @@ class TaskCycleEnv:
                              "partner lets go by itself)")
         self.tasks, self.offset, self.stride = list(tasks), int(offset), max(int(stride), 1)
         self.anchors, self.learners, self.profile, self.reward = anchors, tuple(learners), profile, reward
-        self.human_lets_go, self.let_go = bool(human_lets_go), False
+        self.human_lets_go = bool(human_lets_go)
         self.episode = 0                      # episodes started
         self.task = None                      # the current task index
         self.env = self._build(self._task_index(0))
@@ -128,18 +128,17 @@ class TaskCycleEnv:
         if index != self.task:
             self._switch(index)
         self.episode += 1
-        self.let_go = False
         return self.env.reset(seed=seed, options=options)
 
     def step(self, actions):
         if not self.human_lets_go:
             return self.env.step(actions)
-        out = self.env.step(actions, human_grip=False if self.let_go else None)
+        tolerance = getattr(self.env.core.partner, "tolerance", None)   # a model without one never lets go
+        out = self.env.step(actions, human_grip=False if tolerance is not None and tolerance.let_go else None)
         state = self.env.privileged_state()
-        if state is not None and not self.let_go:
-            period = types.SimpleNamespace(dt=self.env.core.world.dt_policy, internal_force=state["internal_force"])
-            tolerance = getattr(self.env.core.partner, "tolerance", None)   # a model without one never lets go
-            self.let_go = tolerance is not None and tolerance.feel(period) is False
+        if state is not None and tolerance is not None:      # reset with the partner at every env reset
+            tolerance.feel(types.SimpleNamespace(dt=self.env.core.world.dt_policy,
+                                                 internal_force=state["internal_force"]))
         return out
 
     def describe(self) -> dict:
