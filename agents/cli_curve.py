@@ -44,12 +44,16 @@ def milestones(run: str | Path) -> tuple[dict, list[dict], list[float]]:
         cfg = json.loads((run / "config.json").read_text())
     except (OSError, json.JSONDecodeError) as exc:
         raise HRCError(f"{run} is not a training run folder (no readable config.json: {exc})") from exc
+    done = finished_points(run)
     steps = []
     for path in sorted((run / "checkpoints").glob("iter_*.pt")):
         ck = load_checkpoint(path, cfg.get("agent"))
         steps.append((int(ck["global_step"]), int(ck["iteration"]), str(path)))
     points, missing = [], []
     for f in FRACTIONS:
+        if f in done:
+            points.append(done[f])
+            continue
         due = [s for s in steps if s[0] >= f * cfg["total_steps"]]
         if not due:
             missing.append(f)
@@ -57,6 +61,32 @@ def milestones(run: str | Path) -> tuple[dict, list[dict], list[float]]:
         step, it, path = min(due)
         points.append({"fraction": f, "iteration": it, "global_step": step, "checkpoint": path})
     return cfg, points, missing
+
+
+def finished_points(run: str | Path) -> dict[float, dict]:
+    """The points of ``RUN/curve/curve.json`` whose evaluation is finished (its ``result.json`` exists), by
+    fraction, as :func:`milestones` gives them (plus ``result``). Such a point no longer needs its checkpoint:
+    :func:`curve` scores it from its record, so a parked run (scripts/park_runs.py) leaves that checkpoint out."""
+    path = Path(run) / "curve" / "curve.json"
+    if not path.is_file():
+        return {}
+    try:
+        doc = json.loads(path.read_text())
+    except json.JSONDecodeError:
+        return {}                                   # rebuilt from the checkpoints and the evaluations' logs
+    out = {}
+    for p in doc.get("points", []):
+        result = point_dir(run, p["iteration"]) / "result.json"     # where curve() wrote it, from any cwd
+        if result.is_file():
+            out[p["fraction"]] = {"fraction": p["fraction"], "iteration": p["iteration"],
+                                  "global_step": p["global_step"], "result": str(result),
+                                  "checkpoint": str(Path(run) / "checkpoints" / Path(p["checkpoint"]).name)}
+    return out
+
+
+def point_dir(run: str | Path, iteration: int) -> Path:
+    """The evaluation run folder of the curve point at ``iteration``: ``RUN/curve/iter_NNNNNN``."""
+    return Path(run) / "curve" / f"iter_{iteration:06d}"
 
 
 def score(record: dict, baseline: dict | None) -> dict:
@@ -87,8 +117,16 @@ def curve(run: str | Path, episodes: int = 7, workers: int = 2, baseline: str | 
     cfg, points, missing = milestones(run)
     base = load(baseline) if baseline and Path(baseline).exists() else None
     for pt in points:
-        out = run / "curve" / f"iter_{pt['iteration']:06d}"
+        out = point_dir(run, pt["iteration"])
         log(f"{run.name}: {100 * pt['fraction']:.0f} % ({pt['global_step']} steps) → {out}")
+        if not Path(pt["checkpoint"]).is_file():        # a finished point whose checkpoint was not kept
+            rec = load(pt["result"])
+            if rec["config"]["episodes"] != episodes or not rec.get("complete", True):
+                from hrc_bench.errors import HRCError
+                raise HRCError(f"{out} holds {rec['config']['episodes']} episodes per scenario and its checkpoint "
+                               f"{pt['checkpoint']} is gone: rerun with --episodes {rec['config']['episodes']}")
+            pt.update(**score(rec, base))
+            continue
         res = evaluate(EvalConfig(agent=cfg["agent"], checkpoint=pt["checkpoint"], split="test-id", protocol="v2",
                                   episodes=episodes, workers=workers, out=str(out), train_seed=cfg.get("seed"),
                                   profile="eval"), progress=progress)

@@ -13,7 +13,9 @@ session stops each unfinished run is parked, and committed:
 * every file of the run (config.json, DONE, the TensorBoard log, export.pt, the curve's and the evaluations'
   run folders with their episode logs), except
 * the periodic ``checkpoints/iter_*.pt`` that are not a learning-curve milestone (``hrc-bench curve`` evaluates
-  only the first checkpoint at or past 25/50/75/100 % of the budget: agents/cli_curve.py ``milestones``),
+  only the first checkpoint at or past 25/50/75/100 % of the budget: agents/cli_curve.py ``milestones``), and
+  the milestones whose curve point is finished (listed in ``curve/curve.json`` with its ``result.json``:
+  ``hrc-bench curve`` then scores it from that record; a DONE run with its whole curve parks no checkpoint),
 * ``checkpoint_last.pt`` once the run is DONE (it is then a copy of the 100 % milestone), and
 * an evaluation's ``.writer`` lock and any ``*.tmp`` file (a write in progress).
 
@@ -42,11 +44,12 @@ def parked_dir(run: Path) -> Path:
 
 def keep(run: Path) -> list[Path]:
     """The files of ``run`` (paths relative to it) that ``park`` copies (module docstring)."""
-    from hrc_bench_agents.cli_curve import milestones
+    from hrc_bench_agents.cli_curve import finished_points, milestones
 
     done = (run / "DONE").exists()
     _, points, _ = milestones(run)
-    wanted = {Path(p["checkpoint"]).name for p in points}
+    scored = {Path(p["checkpoint"]).name for p in finished_points(run).values()}
+    wanted = {Path(p["checkpoint"]).name for p in points} - scored
     out = []
     for f in sorted(p for p in run.rglob("*") if p.is_file()):
         rel = f.relative_to(run)

@@ -47,6 +47,28 @@ def test_curve_scores_each_milestone_on_the_same_episodes(tiny_cfg, tmp_path, mo
     assert out.stat().st_size > 5000
 
 
+def test_a_finished_point_is_scored_from_its_record_once_its_checkpoint_is_gone(tiny_cfg, tmp_path, monkeypatch):
+    run = _run(tiny_cfg, tmp_path, monkeypatch)
+    first = cli_curve.curve(run, episodes=7, workers=0, baseline=None, progress=False, log=lambda m: None)
+    for p in first["points"][:3]:                    # as a parked run leaves them out: 25-75 % scored already
+        Path(p["checkpoint"]).unlink()
+    (run / "curve" / "iter_000008" / "result.json").unlink()    # 100 %: its checkpoint is kept, its record not
+    monkeypatch.chdir(tmp_path.parent)                           # the recorded paths do not depend on the cwd
+    _, points, missing = cli_curve.milestones(run)
+    assert [p["iteration"] for p in points] == [2, 4, 6, 8] and missing == []
+    again = cli_curve.curve(run, episodes=7, workers=0, baseline=first["points"][0]["result"], progress=False,
+                            log=lambda m: None)
+    strip = ("result", "vs_baseline", "checkpoint")
+    assert [{k: v for k, v in p.items() if k not in strip} for p in again["points"]] == \
+        [{k: v for k, v in p.items() if k not in strip} for p in first["points"]]
+    assert again["points"][0]["vs_baseline"]["b"] == again["points"][0]["vs_baseline"]["c"] == 0
+    assert (run / "curve" / "iter_000008" / "result.json").is_file()   # re-made from its episode log
+    import pytest
+    from hrc_bench.errors import HRCError
+    with pytest.raises(HRCError, match="holds 7 episodes per scenario.*--episodes 7"):
+        cli_curve.curve(run, episodes=14, workers=0, baseline=None, progress=False, log=lambda m: None)
+
+
 def test_curve_skips_milestones_not_reached(tiny_cfg, tmp_path, monkeypatch):
     run = _run(tiny_cfg, tmp_path, monkeypatch)
     for it in (6, 8):                       # as if the run had stopped after iteration 4

@@ -74,6 +74,24 @@ def test_a_done_run_parks_without_checkpoint_last_and_parking_again_replaces_the
         f"checkpoints/iter_{i:06d}.pt" for i in (5, 10, 15, 20)]
 
 
+def test_a_milestone_whose_curve_point_is_finished_is_not_parked(tmp_path, parked, monkeypatch):
+    run = tmp_path / "runs" / "track100k" / "ippo-s0"
+    fake_run(run, last_iter=20, done=True)
+    points = []
+    for frac, it in ((0.25, 5), (0.5, 10), (0.75, 15), (1.0, 20)):
+        (run / "curve" / f"iter_{it:06d}").mkdir(parents=True)
+        if it != 15:                                   # 75 %: its evaluation is still running
+            (run / "curve" / f"iter_{it:06d}" / "result.json").write_text("{}")
+        points.append({"fraction": frac, "iteration": it, "global_step": it * 512,
+                       "checkpoint": f"runs/track100k/ippo-s0/checkpoints/iter_{it:06d}.pt"})
+    (run / "curve" / "curve.json").write_text(json.dumps({"points": points}))
+    monkeypatch.chdir(tmp_path / "runs")              # parked from another folder than the clone's root
+    park_runs.park(run.parent, log=lambda *_: None)
+    dst = parked / "track100k" / "ippo-s0"
+    assert sorted(p.name for p in (dst / "checkpoints").iterdir()) == ["iter_000015.pt"]
+    assert (dst / "curve" / "iter_000020" / "result.json").is_file() and (dst / "curve" / "curve.json").is_file()
+
+
 def test_restore_brings_a_parked_run_back_only_where_none_is(tmp_path, parked, monkeypatch):
     run = tmp_path / "runs" / "track100k" / "happo-s0"
     fake_run(run, last_iter=13)
