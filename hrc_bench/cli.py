@@ -135,6 +135,23 @@ def _leaderboard(a: argparse.Namespace) -> int:
     return 1 if (rep.bad and a.strict) else 0
 
 
+# ------------------------------------------------------------------------------------------------ compare
+def _compare_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("a", help="record A: a run folder of hrc-bench evaluate or a record file")
+    p.add_argument("b", nargs="+", help="records to pair A with, episode by episode (same manifest)")
+    p.add_argument("--no-scenarios", action="store_true", help="no per-scenario counts")
+    p.add_argument("--json", action="store_true", help="print the comparisons as JSON")
+
+
+def _compare(a: argparse.Namespace) -> int:
+    import json
+
+    from hrc_bench.evaluation.compare import compare, format_comparisons
+    comps = compare(a.a, a.b, by_scenario=not a.no_scenarios)
+    print(json.dumps([c.to_dict() for c in comps], indent=2) if a.json else format_comparisons(comps))
+    return 0
+
+
 # -------------------------------------------------------------------------------------------- check-agent
 def _check_agent_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", help="registered agent name or module:factory")
@@ -282,6 +299,7 @@ COMMANDS: dict[str, tuple[Callable, Callable, str]] = {
     "replay": (_replay_args, _replay, "re-simulate a replay, check it reproduces bit for bit, render it (--video)"),
     "submit": (_submit_args, _submit, "validate a run's record and place it on the board under its name"),
     "leaderboard": (_leaderboard_args, _leaderboard, "validate records and render leaderboard/README.md and index.html"),
+    "compare": (_compare_args, _compare, "pair one record with others: b/c, ΔSR with its interval, McNemar, Holm"),
     "check-agent": (_check_agent_args, _check_agent, "check an agent plugin before submitting it"),
     "bench": (_bench_args, _bench, "speed benchmark: physics floor, env step, QP, evaluation, training, memory"),
     "play": (_play_args, _play, "drive the human partner from the keyboard while an agent drives the G1 (GUI)"),

@@ -1,0 +1,141 @@
+"""``hrc-bench compare A B [C …]``: one record against others, paired episode by episode.
+
+The board pairs every learned agent with robot-script; a researcher also asks "did my change help?": a new
+checkpoint against the previous one, one recipe against another, a plugin against any row of the board. This
+answers it with the board's statistics (evaluation/stats.py) on the episodes the two records share:
+
+* per comparison (A against B): pairs n, SR of each side with its Wilson 95 % interval, the discordant pairs
+  b (A won, B lost) and c (A lost, B won), ΔSR = SR_A − SR_B with its paired partner-resampling 95 % interval,
+  the exact McNemar p and, when A is compared with several records, Holm's adjustment over them (one family);
+* per scenario (``by_scenario``): the same counts, descriptive (no test: 63 pairs detect little).
+
+Records are paired exactly (``stats.pair_episodes``): they must hold the same manifest (split, protocol,
+episodes per scenario, base seed), else a typed error says how many episodes have no match. Two records of
+different behaviour digests are paired but flagged, as the board flags them.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from hrc_bench.errors import ResultFileError
+from hrc_bench.evaluation import stats
+
+
+@dataclass
+class Side:
+    """One record of a comparison: where it came from, its agent id, training seed and behaviour digest."""
+    path: str
+    agent: str
+    train_seed: int | None
+    behaviour_digest: str | None
+
+
+@dataclass
+class Counts:
+    """Paired counts of one comparison or one scenario. sr_a/sr_b: fractions; b, c: discordant pairs."""
+    n: int
+    sr_a: float
+    sr_b: float
+    b: int
+    c: int
+
+
+@dataclass
+class Comparison:
+    """A against B. wilson_a/_b: 95 % intervals of each SR; delta: (ΔSR, low, high), fractions, paired
+    partner-resampling interval; p: exact McNemar; p_holm: over the comparisons of one call;
+    same_behaviour: whether the two records' engines behave alike (else the pairing compares engines too)."""
+    a: Side
+    b: Side
+    overall: Counts
+    wilson_a: tuple[float, float]
+    wilson_b: tuple[float, float]
+    delta: tuple[float, float, float]
+    p: float
+    p_holm: float
+    same_behaviour: bool
+    by_scenario: dict[str, Counts] = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def load_record(path: str | Path) -> dict:
+    """A record from a run folder of ``hrc-bench evaluate`` or a record file (validated: records.load)."""
+    from hrc_bench.evaluation.records import load
+
+    p = Path(path)
+    p = p / "result.json" if p.is_dir() else p
+    if not p.is_file():
+        raise ResultFileError(f"{path}: no record here (a run folder of hrc-bench evaluate or its result.json)")
+    return load(p)
+
+
+def _side(path, rec: dict) -> Side:
+    return Side(str(path), rec["agent"]["id"], rec["agent"].get("train_seed"),
+                (rec.get("package") or {}).get("behaviour_digest"))
+
+
+def _counts(pairs) -> Counts:
+    a = [stats.succeeded(x) for x, _ in pairs]
+    b = [stats.succeeded(y) for _, y in pairs]
+    mc = stats.mcnemar_exact(a, b)
+    return Counts(mc.n, sum(a) / mc.n, sum(b) / mc.n, mc.b, mc.c)
+
+
+def compare(a_path, b_paths, by_scenario: bool = True) -> list[Comparison]:
+    """Record ``a_path`` against each of ``b_paths`` (module docstring); ResultFileError when a record is
+    unreadable or the two do not share a manifest."""
+    from hrc_bench.evaluation.behaviour import same_behaviour
+
+    if not b_paths:
+        raise ResultFileError("compare needs a record A and at least one record B to pair it with")
+    a_rec = load_record(a_path)
+    out = []
+    for bp in b_paths:
+        b_rec = load_record(bp)
+        try:
+            pairs = stats.pair_episodes(a_rec["episodes"], b_rec["episodes"])
+        except ValueError as exc:
+            raise ResultFileError(f"{a_path} against {bp}: {exc}") from exc
+        ya = [stats.succeeded(x) for x, _ in pairs]
+        yb = [stats.succeeded(y) for _, y in pairs]
+        tot = _counts(pairs)
+        sa, sb = _side(a_path, a_rec), _side(bp, b_rec)
+        per = {}
+        if by_scenario:
+            for sid in sorted({x["scenario_id"] for x, _ in pairs}):
+                per[sid] = _counts([pr for pr in pairs if pr[0]["scenario_id"] == sid])
+        out.append(Comparison(
+            sa, sb, tot, stats.wilson_interval(sum(ya), tot.n), stats.wilson_interval(sum(yb), tot.n),
+            stats.paired_delta_ci(ya, yb, [x["partner_id"] for x, _ in pairs]),
+            stats.mcnemar_exact(ya, yb).p, float("nan"), same_behaviour(sa.behaviour_digest, sb.behaviour_digest),
+            per))
+    for c, adj in zip(out, stats.holm([c.p for c in out])):
+        c.p_holm = adj
+    return out
+
+
+def _name(s: Side) -> str:
+    return s.agent + ("" if s.train_seed is None else f" seed {s.train_seed}")
+
+
+def format_comparisons(comps: list[Comparison]) -> str:
+    """The comparisons as text: one line each, then each one's per-scenario counts."""
+    lines = []
+    for c in comps:
+        o = c.overall
+        d, lo, hi = (100 * v for v in c.delta)
+        lines.append(
+            f"{_name(c.a)} vs {_name(c.b)}: {o.n} paired episodes; "
+            f"SR {100 * o.sr_a:.1f} % [{100 * c.wilson_a[0]:.1f}, {100 * c.wilson_a[1]:.1f}] vs "
+            f"{100 * o.sr_b:.1f} % [{100 * c.wilson_b[0]:.1f}, {100 * c.wilson_b[1]:.1f}]; b/c {o.b}/{o.c}; "
+            f"ΔSR {d:+.1f} pp [{lo:+.1f}, {hi:+.1f}] (paired, partner-resampling 95 %); "
+            f"McNemar p {c.p:.3g}" + (f", Holm p {c.p_holm:.3g} over {len(comps)}" if len(comps) > 1 else ""))
+        if not c.same_behaviour:
+            lines.append(f"  warning: the records' behaviour digests differ ({(c.a.behaviour_digest or '--')[:12]} "
+                         f"vs {(c.b.behaviour_digest or '--')[:12]}): the pairs compare engines as well as agents")
+        for sid, s in c.by_scenario.items():
+            lines.append(f"  {sid}: {s.n} pairs, SR {100 * s.sr_a:.1f} vs {100 * s.sr_b:.1f} %, b/c {s.b}/{s.c}")
+    return "\n".join(lines)

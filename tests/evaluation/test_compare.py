@@ -1,0 +1,63 @@
+"""hrc-bench compare: one record against others on their shared episodes, with the board's paired statistics."""
+import json
+
+import pytest
+from test_leaderboard import make_record
+
+from hrc_bench import cli
+from hrc_bench.errors import ResultFileError
+from hrc_bench.evaluation.compare import compare
+
+
+def _write(path, rec):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(rec))
+    return path
+
+
+def test_two_more_wins_on_the_same_episodes_are_counted_per_scenario_and_tested(tmp_path):
+    a = _write(tmp_path / "a.json", make_record("robot-script-v0", {"S11": 60, "S21": 50}, n=20))
+    b = _write(tmp_path / "b.json", make_record("happo-v0", {"S11": 70, "S21": 50}, n=20, train_seed=1))
+    (c,) = compare(a, [b])
+    o = c.overall
+    assert (o.n, o.b, o.c, o.sr_a, o.sr_b) == (40, 0, 2, 22 / 40, 24 / 40)
+    assert c.p == pytest.approx(0.5) and c.p_holm == c.p         # binomtest(0, 2): one comparison, no adjustment
+    d, lo, hi = c.delta
+    assert d == pytest.approx(-0.05) and lo <= d <= hi <= 0       # A never wins a pair: the interval stays ≤ 0
+    assert c.wilson_a[0] < o.sr_a < c.wilson_a[1]
+    assert (c.by_scenario["HRC-S11-v0"].b, c.by_scenario["HRC-S11-v0"].c) == (0, 2)
+    assert (c.by_scenario["HRC-S21-v0"].b, c.by_scenario["HRC-S21-v0"].c) == (0, 0)
+    assert (c.b.agent, c.b.train_seed, c.same_behaviour) == ("happo-v0", 1, True)
+
+
+def test_several_records_share_one_holm_family(tmp_path):
+    a = _write(tmp_path / "a.json", make_record("happo-v0", {"S11": 90}, n=40))
+    bs = [_write(tmp_path / f"b{k}.json", make_record("ippo-v0", {"S11": sr}, n=40)) for k, sr in enumerate((10, 80))]
+    far, near = compare(a, bs, by_scenario=False)
+    assert far.overall.b == 32 and near.overall.b == 4 and far.by_scenario == {}
+    assert far.p < near.p and far.p_holm == pytest.approx(2 * far.p) and near.p_holm >= near.p
+
+
+def test_records_of_other_episodes_a_missing_record_and_no_b_are_typed_errors(tmp_path):
+    a = _write(tmp_path / "a.json", make_record("happo-v0", {"S11": 50}, n=20))
+    other = _write(tmp_path / "o.json", make_record("ippo-v0", {"S11": 50}, n=10))
+    with pytest.raises(ResultFileError, match="do not share a manifest: 10 of 20 episodes of A"):
+        compare(a, [other])
+    with pytest.raises(ResultFileError, match="no record here"):
+        compare(a, [tmp_path / "nowhere"])
+    with pytest.raises(ResultFileError, match="at least one record B"):
+        compare(a, [])
+
+
+def test_a_run_folder_stands_for_its_record_and_the_cli_prints_text_or_json(tmp_path, capsys):
+    run = tmp_path / "runs" / "eval"
+    _write(run / "result.json", make_record("happo-v0", {"S11": 50}, n=20))
+    b = _write(tmp_path / "b.json", make_record("robot-script-v0", {"S11": 40}, n=20))
+    assert cli.main(["compare", str(run), str(b)]) == 0
+    out = capsys.readouterr().out
+    assert "happo-v0 vs robot-script-v0: 20 paired episodes" in out and "b/c 2/0" in out
+    assert "HRC-S11-v0: 20 pairs, SR 50.0 vs 40.0 %" in out
+    assert cli.main(["compare", str(run), str(b), "--json"]) == 0
+    (doc,) = json.loads(capsys.readouterr().out)
+    assert doc["overall"]["b"] == 2 and doc["a"]["path"] == str(run)
+    assert cli.main(["compare", str(run), str(tmp_path / "nope.json")]) != 0
