@@ -13,6 +13,8 @@ import sys
 import time
 import types
 
+import numpy as np
+
 from hrc_bench.task.reward import VERSIONS as REWARD_VERSIONS, RewardConfig
 from hrc_bench_agents.common.config import BACKENDS, SCENARIOS, TrainConfig
 
@@ -74,24 +76,32 @@ class TaskCycleEnv:
     ``privileged_state``, what a scripted partner feels), and once it lets go every later step asks
     ``human_grip=False``, one step after the period that exceeded the limit, as a scripted partner's next act
     does. It ignores a role-switch partner's role (the learned human has none).
+
+    With ``scripted_human`` (a learned human only; ``TrainConfig.scripted_partner_envs``) the task's partner
+    model drives the human, as in evaluation, while the env still exposes the human to the learner: its
+    observation is the one the partner model acts from, its action is taken and not applied, and it gets the
+    team's reward and the G1's done flags (the learner masks those rows out of the human's loss:
+    ``RolloutBuffer.acted``). ``human_lets_go`` then does nothing: the partner lets go by itself.
     """
 
     metadata = {"name": "hrc_bench_task_cycle_v0"}
 
     def __init__(self, tasks: list, offset: int, stride: int, anchors: str, learners: tuple[str, ...],
-                 profile: str = "eval", reward: str = RewardConfig.version, human_lets_go: bool = False):
+                 profile: str = "eval", reward: str = RewardConfig.version, human_lets_go: bool = False,
+                 scripted_human: bool = False):
         if not tasks:
             raise ValueError("TaskCycleEnv needs at least one (scenario, partner) task")
-        if human_lets_go and "human" not in learners:
-            raise ValueError("human_lets_go needs a learned human (learners without 'human': the scripted "
-                             "partner lets go by itself)")
+        if (human_lets_go or scripted_human) and "human" not in learners:
+            raise ValueError(f"{'human_lets_go' if human_lets_go else 'scripted_human'} needs a learned human "
+                             "(learners without 'human': the scripted partner acts and lets go by itself)")
         self.tasks, self.offset, self.stride = list(tasks), int(offset), max(int(stride), 1)
         self.anchors, self.learners, self.profile, self.reward = anchors, tuple(learners), profile, reward
-        self.human_lets_go = bool(human_lets_go)
+        self.scripted_human = bool(scripted_human)
+        self.human_lets_go = bool(human_lets_go) and not self.scripted_human
         self.episode = 0                      # episodes started
         self.task = None                      # the current task index
         self.env = self._build(self._task_index(0))
-        self.possible_agents = list(self.env.possible_agents)
+        self.possible_agents = list(self.env.possible_agents) + (["human"] if self.scripted_human else [])
 
     def _task_index(self, k: int) -> int:
         return (self.offset + k * self.stride) % len(self.tasks)
@@ -99,7 +109,8 @@ class TaskCycleEnv:
     def _build(self, index: int):
         scenario, partner = self.tasks[index]
         self.task = index
-        return make_env(scenario, partner, self.anchors, self.learners, self.profile, self.reward)
+        acting = tuple(a for a in self.learners if a != "human") if self.scripted_human else self.learners
+        return make_env(scenario, partner, self.anchors, acting, self.profile, self.reward)
 
     def _switch(self, index: int) -> None:
         """Move to task ``index`` in the same env (``HRCCore.set_task``: the same episodes as a new env,
@@ -115,7 +126,14 @@ class TaskCycleEnv:
 
     @property
     def agents(self):
-        return self.env.agents
+        return list(self.env.agents) + (["human"] if self.scripted_human and self.env.agents else [])
+
+    def _with_human(self, out: tuple) -> tuple:
+        """A scripted-human step's or reset's dicts with the human's entries added: its observation from the
+        env (what its partner model acts from), the G1's reward, done flags and info."""
+        obs, *rest = out
+        obs = dict(obs, human=np.asarray(self.env.core.obs["human"], dtype=np.float32).copy())
+        return (obs, *(dict(d, human=d["g1"]) for d in rest))
 
     def observation_space(self, agent):
         return self.env.observation_space(agent)
@@ -128,9 +146,12 @@ class TaskCycleEnv:
         if index != self.task:
             self._switch(index)
         self.episode += 1
-        return self.env.reset(seed=seed, options=options)
+        out = self.env.reset(seed=seed, options=options)
+        return self._with_human(out) if self.scripted_human else out
 
     def step(self, actions):
+        if self.scripted_human:       # the partner model acts for the human; the learner's human action is not applied
+            return self._with_human(self.env.step({a: v for a, v in actions.items() if a != "human"}))
         if not self.human_lets_go:
             return self.env.step(actions)
         tolerance = getattr(self.env.core.partner, "tolerance", None)   # a model without one never lets go
@@ -197,17 +218,26 @@ def v2_training_tasks(scenarios, learners: tuple[str, ...], weights: dict[str, i
 def default_env_fns(cfg: TrainConfig) -> list:
     """``cfg.num_envs`` factories of :class:`TaskCycleEnv` over every scenario of ``cfg.scenarios`` and
     every train partner (``cfg.partner_protocol``: v1's train list, or v2's per-episode train draws,
-    :func:`v2_training_tasks`): sub-env i takes tasks i, i + N, i + 2N, …"""
-    keep = cfg.human_lets_go
-    if cfg.partner_protocol == "v2":
-        tasks = v2_training_tasks(tuple(cfg.scenarios), tuple(cfg.learners), cfg.partner_weights, keep_partners=keep)
-    else:
+    :func:`v2_training_tasks`): sub-env i takes tasks i, i + N, i + 2N, … With ``cfg.scripted_partner_envs`` = k
+    (a learned human), sub-envs 0 … k−1 cycle over every train partner the same way (scripted: the partner model
+    drives the human) and sub-envs k … N−1 over the self-play tasks."""
+    def tasks(keep: bool) -> list:
+        if cfg.partner_protocol == "v2":
+            return v2_training_tasks(tuple(cfg.scenarios), tuple(cfg.learners), cfg.partner_weights,
+                                     keep_partners=keep)
         from hrc_bench.humans.splits import partners
-        tasks = training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights,
-                               keep_partners=keep)
-    return [functools.partial(TaskCycleEnv, tasks, i, cfg.num_envs, cfg.anchors, tuple(cfg.learners), cfg.profile,
-                              cfg.reward, cfg.human_lets_go)
-            for i in range(cfg.num_envs)]
+        return training_tasks(tuple(cfg.scenarios), partners("train"), tuple(cfg.learners), cfg.partner_weights,
+                              keep_partners=keep)
+
+    def group(task_list: list, envs: range, scripted: bool) -> list:
+        return [functools.partial(TaskCycleEnv, task_list, i - envs.start, len(envs), cfg.anchors,
+                                  tuple(cfg.learners), cfg.profile, cfg.reward,
+                                  human_lets_go=cfg.human_lets_go, scripted_human=scripted)
+                for i in envs]
+
+    k = cfg.scripted_partner_envs     # sub-envs 0 … k-1 beside the scripted train partners, the rest self-play
+    return (group(tasks(True), range(k), True) if k else []) + \
+        group(tasks(cfg.human_lets_go), range(k, cfg.num_envs), False)
 
 
 def algorithm_module(name: str):
@@ -265,6 +295,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--human-lets-go", action="store_true",
                         help="MARL agents: the learned human lets go of the object as each task's train partner "
                              "would (its tolerance_n for patience_s), as scripted partners do in evaluation")
+    parser.add_argument("--scripted-partner-envs", type=int, default=d.scripted_partner_envs, metavar="K",
+                        help="MARL agents: in K of the sub-envs the G1 learns beside the scripted train partners "
+                             "(the human's rows there are masked out of its loss), in the others beside the "
+                             "learned human (default 0: self-play only)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -300,7 +334,8 @@ def config_from_args(args) -> TrainConfig:
                        profile=profile or TrainConfig.profile, init_log_std=args.init_log_std,
                        reward=getattr(args, "reward", TrainConfig.reward),
                        partner_weights=dict(args.partner_weights), partner_protocol=partners or "v1", track=track,
-                       human_lets_go=getattr(args, "human_lets_go", False))
+                       human_lets_go=getattr(args, "human_lets_go", False),
+                       scripted_partner_envs=getattr(args, "scripted_partner_envs", 0))
 
 
 def run(args) -> int:

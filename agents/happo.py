@@ -41,11 +41,14 @@ class HAPPO(MultiAgentAlgorithm):
         info, self.last_order, self.last_factors = {}, order, {}
         for a in order:
             self.last_factors[a] = factor.clone()
-            info.update(self.agent_step(a, buf, adv, factor))
+            own = torch.where(buf.acted_rows(a), adv, torch.zeros_like(adv))   # 0 where another policy acted for a
+            info.update(self.agent_step(a, buf, own, factor))
             with torch.no_grad():
                 obs, act = buf.flat(buf.obs[a]), buf.flat(buf.actions[a])
                 new_logp = self.actors[a].log_prob(obs, act)
-                factor = factor * torch.exp(new_logp - buf.flat(buf.logp[a]))
+                ratio = torch.exp(new_logp - buf.flat(buf.logp[a]))
+                # where another policy acted for agent a (a scripted partner), its update changed nothing
+                factor = factor * torch.where(buf.acted_rows(a), ratio, torch.ones_like(ratio))
         info["happo/factor_mean"] = float(factor.mean())
         return info
 

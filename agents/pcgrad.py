@@ -94,10 +94,11 @@ class PCGrad(MultiAgentAlgorithm):
     def term_advantages(self, buf, agent) -> torch.Tensor:
         """(T·N, K) per-term advantages divided by the std of their sum (mean of the sum removed)."""
         adv = buf.flat(buf.advantages[agent])
-        total = adv.sum(-1)
+        rows = buf.acted_rows(agent)
+        total = adv[rows].sum(-1)
         if self.cfg.normalize_advantage:
             adv = (adv - total.mean() / adv.shape[1]) / (total.std() + 1e-8)
-        return adv
+        return torch.where(rows[:, None], adv, torch.zeros_like(adv))   # 0 where another policy acted
 
     def update_actors(self, buf):
         cfg, info = self.cfg, {}

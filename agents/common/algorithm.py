@@ -114,11 +114,15 @@ class MultiAgentAlgorithm:
                                                     buf.truncated, self.cfg.gamma, self.cfg.gae_lambda)
 
     def policy_advantage(self, buf: RolloutBuffer, agent: str) -> torch.Tensor:
-        """(T × N,) the advantage an actor maximises: summed over heads, standardised over the batch."""
+        """(T × N,) the advantage an actor maximises: summed over heads, standardised over the rows where the
+        agent acted (:meth:`RolloutBuffer.acted_rows`) and 0 on the others, which so give its actor no
+        gradient from the surrogate (with one learner, or no scripted-partner sub-env, every row)."""
         adv = buf.flat(buf.advantages[agent]).sum(-1)
+        rows = buf.acted_rows(agent)
         if self.cfg.normalize_advantage:
-            adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-        return adv
+            own = adv[rows]
+            adv = (adv - own.mean()) / (own.std() + 1e-8)
+        return torch.where(rows, adv, torch.zeros_like(adv))
 
     def update(self, buf: RolloutBuffer) -> dict[str, float]:
         """One iteration's learning from a full buffer: GAE, actors (subclass), then critics."""
@@ -167,12 +171,17 @@ class MultiAgentAlgorithm:
         for key, x in inputs.items():
             agent = self.agents[0] if key == "central" else key
             ret = buf.flat(buf.returns[agent])
+            # a local critic V(o_i) learns from its agent's own rows; the central one from every row
+            rows = torch.ones_like(ret[..., 0], dtype=torch.bool) if key == "central" else buf.acted_rows(agent)
             vn, critic, opt = self.value_norms[key], self.critics[key], self.critic_opts[key]
-            vn.update(ret)
+            vn.update(ret[rows])
             target = vn.normalize(ret)
             total, n = 0.0, 0
             for _ in range(self.cfg.epochs):
                 for idx in buf.minibatches(self.cfg.num_minibatches, self.generator):
+                    idx = idx[rows[idx]]
+                    if idx.numel() == 0:
+                        continue
                     loss = self.cfg.value_coef * (critic(x[idx]) - target[idx]).pow(2).mean()
                     opt.zero_grad()
                     loss.backward()

@@ -13,11 +13,18 @@ class RolloutBuffer:
     Shared: rewards (T, N) (the team reward), terms (T, N, H) (per reward term; equals rewards[..., None]
     when H = 1), terminated / truncated (T, N) bool. ``state`` is the centralized critic's input, the
     concatenation of the learners' observations in ``agents`` order.
+
+    ``acted`` {agent: (N,) bool}: whether the agent's actions are applied in each sub-env (all True unless
+    ``inactive`` names sub-envs where another policy acts for it, ``TrainConfig.scripted_partner_envs``); its
+    rows there are kept for the centralized critic's state but carry no advantage for its own actor.
     """
 
     def __init__(self, steps: int, num_envs: int, agents: tuple[str, ...], obs_dim: int, act_dim: int,
-                 heads: int = 1):
+                 heads: int = 1, inactive: dict[str, list[int]] | None = None):
         T, N = steps, num_envs
+        self.acted = {a: torch.ones(N, dtype=torch.bool) for a in agents}
+        for a, envs in (inactive or {}).items():
+            self.acted[a][list(envs)] = False
         self.steps, self.num_envs, self.agents, self.heads = T, N, tuple(agents), heads
         self.obs = {a: torch.zeros(T, N, obs_dim) for a in agents}
         self.actions = {a: torch.zeros(T, N, act_dim) for a in agents}
@@ -56,6 +63,10 @@ class RolloutBuffer:
             for a in self.agents:
                 self.next_values[a][t, idx] = vals[a]
         self._bootstrap = []
+
+    def acted_rows(self, agent: str) -> torch.Tensor:
+        """(T × N,) bool, in :meth:`flat` order: the rows where ``agent``'s own action was applied."""
+        return self.acted[agent].expand(self.steps, self.num_envs).reshape(-1)
 
     def state(self) -> torch.Tensor:
         """(T, N, n_agents × obs_dim), the global state s."""

@@ -74,6 +74,10 @@ class TrainConfig:
     human_lets_go: bool = False               #: with a learned human: it lets go of the object as the task's train
     #: partner would (that partner's tolerance_n and patience_s, humans/base.py ForceTolerance), so the G1 meets
     #: in training the force limit scripted partners have in evaluation; needs "human" in learners
+    scripted_partner_envs: int = 0            #: with a learned human: in sub-envs 0 … k−1 the G1 learner works
+    #: beside the task's scripted train partner (its partner model acts, as in evaluation) instead of the learned
+    #: human, whose rows there are masked out of its own loss: the partner mix of the human–AI coordination
+    #: literature (a population with human models, Carroll et al. 2019's PPO_BC). 0: self-play only
     track: str | None = None                  #: training track (hrc_bench/evaluation/tracks.py): fixes total_steps,
     #: the profile and v2 partners; None: a run outside any track
     seed: int = 0                             #: seeds torch, numpy and the sub-envs
@@ -111,6 +115,15 @@ class TrainConfig:
         if self.human_lets_go and "human" not in self.learners:
             raise ValueError("human_lets_go makes a learned human let go, but the human does not learn "
                              f"(learners {self.learners}); a scripted partner lets go by its own tolerance_n")
+        if self.scripted_partner_envs:
+            k = self.scripted_partner_envs
+            if "human" not in self.learners:
+                raise ValueError("scripted_partner_envs pairs the G1 with scripted partners in some sub-envs and "
+                                 f"with the learned human in the others, but the human does not learn (learners "
+                                 f"{self.learners}): every sub-env has a scripted partner already")
+            if not isinstance(k, int) or isinstance(k, bool) or not 0 < k < self.num_envs:
+                raise ValueError(f"scripted_partner_envs must be an integer in [1, num_envs - 1 = "
+                                 f"{self.num_envs - 1}] (the learned human needs sub-envs of its own), got {k!r}")
         if self.partner_weights and "human" in self.learners:
             raise ValueError("partner_weights need a scripted partner, but the human learns "
                              f"(learners {self.learners}); only the single-agent ppo trains with partner models")

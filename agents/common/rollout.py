@@ -196,14 +196,18 @@ def reward_terms(info: dict, names: tuple[str, ...], reward: float) -> np.ndarra
 
 
 class EpisodeStats:
-    """Returns, lengths and success flags of the episodes finished during training."""
+    """Returns, lengths and success flags of the episodes finished during training; ``groups`` {name:
+    sub-env indices} adds each group's success rate (``episode/success_rate/NAME``), e.g. the sub-envs with a
+    scripted partner and those with the learned human."""
 
-    def __init__(self, num_envs: int):
+    def __init__(self, num_envs: int, groups: dict[str, list[int]] | None = None):
         self._ret = np.zeros(num_envs)
         self._len = np.zeros(num_envs, dtype=int)
         self.returns: list[float] = []
         self.lengths: list[int] = []
         self.successes: list[float] = []
+        self.groups = {g: set(envs) for g, envs in (groups or {}).items()}
+        self.group_successes: dict[str, list[float]] = {g: [] for g in self.groups}
 
     def track(self, step: VecStep) -> None:
         self._ret += step.rewards
@@ -212,10 +216,12 @@ class EpisodeStats:
             self.returns.append(float(self._ret[i]))
             self.lengths.append(int(self._len[i]))
             ep = step.infos[i].get("episode")
-            if isinstance(ep, dict) and "success" in ep:
-                self.successes.append(float(bool(ep["success"])))
-            elif "success" in step.infos[i]:
-                self.successes.append(float(bool(step.infos[i]["success"])))
+            ok = (ep["success"] if isinstance(ep, dict) and "success" in ep else step.infos[i].get("success"))
+            if ok is not None:
+                self.successes.append(float(bool(ok)))
+                for g, envs in self.groups.items():
+                    if i in envs:
+                        self.group_successes[g].append(float(bool(ok)))
             self._ret[i], self._len[i] = 0.0, 0
 
     def pop(self) -> dict[str, float]:
@@ -226,7 +232,9 @@ class EpisodeStats:
                    "episode/count": float(len(self.returns))}
             if self.successes:
                 out["episode/success_rate"] = float(np.mean(self.successes))
+            out.update({f"episode/success_rate/{g}": float(np.mean(v)) for g, v in self.group_successes.items() if v})
         self.returns, self.lengths, self.successes = [], [], []
+        self.group_successes = {g: [] for g in self.groups}
         return out
 
 

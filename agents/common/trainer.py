@@ -157,8 +157,12 @@ def run_training(algo_cls, name: str, cfg: TrainConfig, env_fns: list[Callable],
         vec.close()
         raise HRCError(f"the envs expose agents {tuple(vec.agents)} but the config trains {tuple(cfg.learners)}")
     writer = TBWriter(out)
-    buf = RolloutBuffer(cfg.rollout_steps, vec.num_envs, algo.agents, algo.obs_dim, algo.act_dim, algo.heads)
-    stats = EpisodeStats(vec.num_envs)
+    scripted = {"human": range(cfg.scripted_partner_envs)} if cfg.scripted_partner_envs else None
+    buf = RolloutBuffer(cfg.rollout_steps, vec.num_envs, algo.agents, algo.obs_dim, algo.act_dim, algo.heads,
+                        inactive=scripted)
+    k = cfg.scripted_partner_envs
+    stats = EpisodeStats(vec.num_envs, {"scripted_partner": list(range(k)),
+                                        "learned_human": list(range(k, vec.num_envs))} if k else None)
     term_names = tuple(cfg.reward_terms)
     bar = None
     if progress:

@@ -159,8 +159,52 @@ def test_human_lets_go_keeps_each_tasks_partner_draw_and_needs_a_learned_human()
     assert TrainConfig.from_dict(cfg.to_dict()).human_lets_go is True
     assert TrainConfig.from_dict({k: v for k, v in cfg.to_dict().items() if k != "human_lets_go"}).human_lets_go is False
     env = cli_train.default_env_fns(cfg)[0]
-    assert env.args[-1] is True and len(env.args[0]) > len(cfg.scenarios)
+    assert env.keywords["human_lets_go"] is True and len(env.args[0]) > len(cfg.scenarios)
     with pytest.raises(ValueError, match="human does not learn"):
         TrainConfig(learners=("g1",), human_lets_go=True)
     with pytest.raises(ValueError, match="needs a learned human"):
         cli_train.TaskCycleEnv([("HRC-S11-v0", TOUCHY)], 0, 1, "oracle", ("g1",), human_lets_go=True)
+
+
+def test_a_scripted_human_sub_env_exposes_the_human_but_its_partner_model_acts():
+    """scripted_human: the learner sees both agents, but the human's action is dropped and the task's partner
+    model drives the human, so the G1 side is exactly a G1-only env's, whatever the learned human does."""
+    task = [("HRC-S11-v0", {"id": "f", "model": "follower", "params": {}})]
+    mixed = cli_train.TaskCycleEnv(task, 0, 1, "oracle", ("g1", "human"), scripted_human=True)
+    alone = cli_train.TaskCycleEnv(task, 0, 1, "oracle", ("g1",))
+    assert mixed.possible_agents == ["g1", "human"] and alone.possible_agents == ["g1"]
+    o_m, _ = mixed.reset(seed=3)
+    o_a, _ = alone.reset(seed=3)
+    assert mixed.agents == ["g1", "human"] and o_m["human"].shape == (210,) and o_m["human"].dtype == np.float32
+    np.testing.assert_array_equal(o_m["g1"], o_a["g1"])
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        g1 = rng.uniform(-0.3, 0.3, 11).astype(np.float32)
+        pulled = np.full(11, -1.0, np.float32)                     # the learner's human pulls back hard
+        o_m, r_m, t_m, tr_m, i_m = mixed.step({"g1": g1, "human": pulled})
+        o_a, r_a, *_ = alone.step({"g1": g1})
+        np.testing.assert_array_equal(o_m["g1"], o_a["g1"])
+        assert r_m["g1"] == r_a["g1"] == r_m["human"] and t_m["human"] == t_m["g1"]
+        np.testing.assert_array_equal(o_m["human"], mixed.env.core.obs["human"])
+        assert not np.allclose(mixed.env.applied_actions()["human"], pulled)   # the partner model's action
+    mixed.close()
+    alone.close()
+    with pytest.raises(ValueError, match="scripted_human needs a learned human"):
+        cli_train.TaskCycleEnv(task, 0, 1, "oracle", ("g1",), scripted_human=True)
+
+
+def test_scripted_partner_envs_split_the_sub_envs_and_are_validated():
+    cfg = TrainConfig(learners=("g1", "human"), partner_protocol="v2", num_envs=4, scripted_partner_envs=2)
+    fns = cli_train.default_env_fns(cfg)
+    assert [f.keywords["scripted_human"] for f in fns] == [True, True, False, False]
+    assert [f.args[1:3] for f in fns] == [(0, 2), (1, 2), (0, 2), (1, 2)]        # each group cycles its own tasks
+    assert len(fns[0].args[0]) == len(cfg.scenarios) * cli_train.V2_TRAIN_EPISODES   # every train partner draw
+    assert len(fns[2].args[0]) == len(cfg.scenarios)                           # self-play: the scenarios alone
+    assert TrainConfig.from_dict(cfg.to_dict()).scripted_partner_envs == 2
+    assert TrainConfig.from_dict({k: v for k, v in cfg.to_dict().items()
+                                  if k != "scripted_partner_envs"}).scripted_partner_envs == 0
+    with pytest.raises(ValueError, match="the human does not learn"):
+        TrainConfig(learners=("g1",), scripted_partner_envs=1)
+    for k in (4, -1):
+        with pytest.raises(ValueError, match=r"in \[1, num_envs - 1 = 3\]"):
+            TrainConfig(learners=("g1", "human"), num_envs=4, scripted_partner_envs=k)
