@@ -9,8 +9,10 @@ answers it with the board's statistics (evaluation/stats.py) on the episodes the
   the exact McNemar p and, when A is compared with several records, Holm's adjustment over them (one family);
 * per scenario (``by_scenario``): the same counts, descriptive (no test: 63 pairs detect little).
 
-Records are paired exactly (``stats.pair_episodes``): they must hold the same manifest (split, protocol,
-episodes per scenario, base seed), else a typed error says how many episodes have no match. Two records of
+Records are paired on their shared episodes (:func:`shared_pairs`): the same manifest (split, protocol,
+episodes per scenario, base seed), or one record's episodes all among the other's (a curve's 63-episode block
+against a full 567-episode record: the 63 are paired); otherwise a typed error says how many episodes have
+no match. Two records of
 different behaviour digests are paired but flagged, as the board flags them.
 """
 from __future__ import annotations
@@ -84,6 +86,17 @@ def _counts(pairs) -> Counts:
     return Counts(mc.n, sum(a) / mc.n, sum(b) / mc.n, mc.b, mc.c)
 
 
+def shared_pairs(a_eps: list[dict], b_eps: list[dict]) -> list[tuple[dict, dict]]:
+    """A's episodes paired with B's: the same manifest, or one record's episodes all within the other's (a
+    63-episode block against a full record); ValueError when neither holds."""
+    keys_a, keys_b = ({stats.episode_key(e) for e in eps} for eps in (a_eps, b_eps))
+    if keys_a < keys_b:
+        return stats.pair_within(a_eps, b_eps)
+    if keys_b < keys_a:
+        return [(x, y) for y, x in stats.pair_within(b_eps, a_eps)]
+    return stats.pair_episodes(a_eps, b_eps)
+
+
 def compare(a_path, b_paths, by_scenario: bool = True) -> list[Comparison]:
     """Record ``a_path`` against each of ``b_paths`` (module docstring); ResultFileError when a record is
     unreadable or the two do not share a manifest."""
@@ -96,7 +109,7 @@ def compare(a_path, b_paths, by_scenario: bool = True) -> list[Comparison]:
     for bp in b_paths:
         b_rec = load_record(bp)
         try:
-            pairs = stats.pair_episodes(a_rec["episodes"], b_rec["episodes"])
+            pairs = shared_pairs(a_rec["episodes"], b_rec["episodes"])
         except ValueError as exc:
             raise ResultFileError(f"{a_path} against {bp}: {exc}") from exc
         ya = [stats.succeeded(x) for x, _ in pairs]

@@ -38,10 +38,19 @@ def test_several_records_share_one_holm_family(tmp_path):
     assert far.p < near.p and far.p_holm == pytest.approx(2 * far.p) and near.p_holm >= near.p
 
 
+def test_a_block_is_paired_within_a_full_record_either_way(tmp_path):
+    full = _write(tmp_path / "full.json", make_record("robot-script-v0", {"S11": 50}, n=20))
+    block = _write(tmp_path / "block.json", make_record("happo-v0", {"S11": 100}, n=10))   # episodes 0-9
+    (c,) = compare(block, [full])
+    assert (c.overall.n, c.overall.b, c.overall.c) == (10, 0, 0)          # the script wins episodes 0-9 too
+    (r,) = compare(full, [block])
+    assert (r.overall.n, r.overall.sr_a, r.overall.sr_b) == (10, 1.0, 1.0)
+
+
 def test_records_of_other_episodes_a_missing_record_and_no_b_are_typed_errors(tmp_path):
     a = _write(tmp_path / "a.json", make_record("happo-v0", {"S11": 50}, n=20))
-    other = _write(tmp_path / "o.json", make_record("ippo-v0", {"S11": 50}, n=10))
-    with pytest.raises(ResultFileError, match="do not share a manifest: 10 of 20 episodes of A"):
+    other = _write(tmp_path / "o.json", make_record("ippo-v0", {"S21": 50}, n=10))
+    with pytest.raises(ResultFileError, match="do not share a manifest: 20 of 20 episodes of A"):
         compare(a, [other])
     with pytest.raises(ResultFileError, match="no record here"):
         compare(a, [tmp_path / "nowhere"])
