@@ -140,8 +140,11 @@ def format_comparisons(comps: list[Comparison]) -> str:
     for c in comps:
         o = c.overall
         d, lo, hi = (100 * v for v in c.delta)
+        na, nb = _name(c.a), _name(c.b)
+        if na == nb:                      # two runs of one agent id and seed (two recipes): name the records
+            na, nb = f"{na} ({c.a.path})", f"{nb} ({c.b.path})"
         lines.append(
-            f"{_name(c.a)} vs {_name(c.b)}: {o.n} paired episodes; "
+            f"{na} vs {nb}: {o.n} paired episodes; "
             f"SR {100 * o.sr_a:.1f} % [{100 * c.wilson_a[0]:.1f}, {100 * c.wilson_a[1]:.1f}] vs "
             f"{100 * o.sr_b:.1f} % [{100 * c.wilson_b[0]:.1f}, {100 * c.wilson_b[1]:.1f}]; b/c {o.b}/{o.c}; "
             f"ΔSR {d:+.1f} pp [{lo:+.1f}, {hi:+.1f}] (paired, partner-resampling 95 %); "

@@ -70,3 +70,6 @@ def test_a_run_folder_stands_for_its_record_and_the_cli_prints_text_or_json(tmp_
     (doc,) = json.loads(capsys.readouterr().out)
     assert doc["overall"]["b"] == 2 and doc["a"]["path"] == str(run)
     assert cli.main(["compare", str(run), str(tmp_path / "nope.json")]) != 0
+    capsys.readouterr()
+    assert cli.main(["compare", str(run), str(run / "result.json")]) == 0     # one agent id twice: paths shown
+    assert f"happo-v0 ({run}) vs happo-v0 ({run / 'result.json'})" in capsys.readouterr().out
