@@ -48,13 +48,15 @@ class Matrix:
 
 
 def _scripted(rec: dict, recs: list[dict]) -> dict | None:
-    """The G1 source's own record of the same split, anchors and track (its agent and train seed), or None."""
+    """The G1 source's own record of the same split, anchors and track: its agent and train seed, and its very
+    checkpoint where both name a SHA-256 (a board row retrained with another recipe is another G1), or None."""
     src = rec["agent"]["config"]["crossplay"]["g1"]
     for r in recs:
         a = r["agent"]
+        shas = (a.get("checkpoint_sha256"), src.get("checkpoint_sha256"))
         if (not is_crossplay(r) and a["name"] == src["agent"] and a.get("train_seed") == src["train_seed"]
                 and a.get("track") == rec["agent"].get("track") and r["split"] == rec["split"]
-                and r["anchors"] == rec["anchors"]):
+                and r["anchors"] == rec["anchors"] and (None in shas or shas[0] == shas[1])):
             return r
     return None
 
