@@ -549,14 +549,17 @@ def test_a_row_retrained_with_another_checkpoint_is_not_the_old_g1s_scripted_col
     """The scripted column is the G1's own record: the same agent and seed, and the same checkpoint where both
     name one. A board row replaced by another recipe's run (another SHA-256) leaves the old cells without it."""
     row = make_record("happo-v0", {"S11": 50}, n=40, train_seed=0)
-    row["agent"]["checkpoint_sha256"] = "new"
+    new, stale = "a" * 64, "b" * 64
+    row["agent"]["checkpoint_sha256"] = new
     write(tmp_path, "happo.json", row)
     old = _crossplay("happo-s0", "happo-s0", 75)
-    old["agent"]["config"]["crossplay"]["g1"]["checkpoint_sha256"] = "old"
+    old["agent"]["config"]["crossplay"]["g1"]["checkpoint_sha256"] = stale
     write(tmp_path, "xp-old.json", old)
-    rows = {r[0]: r for r in _rows(_section(leaderboard.render(tmp_path).readme.read_text(), "Cross-play"))}
+    rep = leaderboard.render(tmp_path)
+    assert rep.bad == []
+    rows = {r[0]: r for r in _rows(_section(rep.readme.read_text(), "Cross-play"))}
     assert rows["happo-s0"][2:] == ["--"] * 4                  # no scripted record of that G1, no test
-    old["agent"]["config"]["crossplay"]["g1"]["checkpoint_sha256"] = "new"
+    old["agent"]["config"]["crossplay"]["g1"]["checkpoint_sha256"] = new
     write(tmp_path, "xp-old.json", old)
     rows = {r[0]: r for r in _rows(_section(leaderboard.render(tmp_path).readme.read_text(), "Cross-play"))}
     assert rows["happo-s0"][2].startswith("50.0 [") and rows["happo-s0"][3] == "10 / 0"
