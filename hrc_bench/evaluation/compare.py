@@ -79,11 +79,8 @@ def _side(path, rec: dict) -> Side:
                 (rec.get("package") or {}).get("behaviour_digest"))
 
 
-def _counts(pairs) -> Counts:
-    a = [stats.succeeded(x) for x, _ in pairs]
-    b = [stats.succeeded(y) for _, y in pairs]
-    mc = stats.mcnemar_exact(a, b)
-    return Counts(mc.n, sum(a) / mc.n, sum(b) / mc.n, mc.b, mc.c)
+def _counts(po: stats.PairedOutcomes) -> Counts:
+    return Counts(po.mc.n, po.sr_a, po.sr_b, po.mc.b, po.mc.c)
 
 
 def shared_pairs(a_eps: list[dict], b_eps: list[dict]) -> list[tuple[dict, dict]]:
@@ -112,19 +109,16 @@ def compare(a_path, b_paths, by_scenario: bool = True) -> list[Comparison]:
             pairs = shared_pairs(a_rec["episodes"], b_rec["episodes"])
         except ValueError as exc:
             raise ResultFileError(f"{a_path} against {bp}: {exc}") from exc
-        ya = [stats.succeeded(x) for x, _ in pairs]
-        yb = [stats.succeeded(y) for _, y in pairs]
-        tot = _counts(pairs)
+        po = stats.paired_outcomes(pairs)
         sa, sb = _side(a_path, a_rec), _side(bp, b_rec)
         per = {}
         if by_scenario:
             for sid in sorted({x["scenario_id"] for x, _ in pairs}):
-                per[sid] = _counts([pr for pr in pairs if pr[0]["scenario_id"] == sid])
+                per[sid] = _counts(stats.paired_outcomes([pr for pr in pairs if pr[0]["scenario_id"] == sid],
+                                                         interval=False))
         out.append(Comparison(
-            sa, sb, tot, stats.wilson_interval(sum(ya), tot.n), stats.wilson_interval(sum(yb), tot.n),
-            stats.paired_delta_ci(ya, yb, [x["partner_id"] for x, _ in pairs]),
-            stats.mcnemar_exact(ya, yb).p, float("nan"), same_behaviour(sa.behaviour_digest, sb.behaviour_digest),
-            per))
+            sa, sb, _counts(po), stats.wilson_interval(po.wins_a, po.mc.n), stats.wilson_interval(po.wins_b, po.mc.n),
+            po.delta, po.mc.p, float("nan"), same_behaviour(sa.behaviour_digest, sb.behaviour_digest), per))
     for c, adj in zip(out, stats.holm([c.p for c in out])):
         c.p_holm = adj
     return out

@@ -382,12 +382,9 @@ class PairedRow:
 def _paired_row(split, agent, recs, base, poi) -> PairedRow:
     """Stack the pairs of every record in ``recs`` with the baseline record ``base``; ValueError when one does
     not share the baseline's manifest."""
-    pairs = [pr for r in recs for pr in stats.pair_episodes(r["episodes"], base["episodes"])]
-    a = [stats.succeeded(x) for x, _ in pairs]
-    b = [stats.succeeded(y) for _, y in pairs]
+    po = stats.paired_outcomes([pr for r in recs for pr in stats.pair_episodes(r["episodes"], base["episodes"])])
     seeds = ", ".join("--" if r["agent"].get("train_seed") is None else str(r["agent"]["train_seed"]) for r in recs)
-    return PairedRow(split, agent, seeds, len(recs) > 1, stats.mcnemar_exact(a, b), float(np.mean(a)),
-                     float(np.mean(b)), stats.paired_delta_ci(a, b, [x["partner_id"] for x, _ in pairs]), poi)
+    return PairedRow(split, agent, seeds, len(recs) > 1, po.mc, po.sr_a, po.sr_b, po.delta, poi)
 
 
 def paired_comparison(recs: list[dict]) -> dict:

@@ -224,6 +224,37 @@ def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> McNemar:
     return McNemar(int(x.size), n10, n01, p)
 
 
+@dataclass(frozen=True)
+class PairedOutcomes:
+    """A and B on the same episodes. mc: exact McNemar; wins_a, wins_b: successes of each; delta: (ΔSR, low,
+    high), fractions, with its paired partner-resampling interval (:func:`paired_delta_ci`), or None when not
+    asked for."""
+    mc: McNemar
+    wins_a: int
+    wins_b: int
+    delta: tuple[float, float, float] | None
+
+    @property
+    def sr_a(self) -> float:
+        return self.wins_a / self.mc.n
+
+    @property
+    def sr_b(self) -> float:
+        return self.wins_b / self.mc.n
+
+
+def paired_outcomes(pairs: Sequence[tuple[dict, dict]], interval: bool = True) -> PairedOutcomes:
+    """The paired summary of episode pairs ``(A's episode, B's episode)`` (from :func:`pair_episodes` or
+    :func:`pair_within`): McNemar, both SRs and, with ``interval``, ΔSR's interval clustered by A's partner
+    id. ValueError on no pairs."""
+    if not pairs:
+        raise ValueError("no paired episodes")
+    a = [succeeded(x) for x, _ in pairs]
+    b = [succeeded(y) for _, y in pairs]
+    delta = paired_delta_ci(a, b, [x["partner_id"] for x, _ in pairs]) if interval else None
+    return PairedOutcomes(mcnemar_exact(a, b), sum(a), sum(b), delta)
+
+
 def holm(pvalues: Sequence[float]) -> list[float]:
     """Holm step-down adjusted p-values, in the input order (family-wise error control, any dependence).
 

@@ -91,6 +91,20 @@ def test_exact_mcnemar_against_binomial_probabilities_by_hand():
         stats.mcnemar_exact([1, 0], [1])
 
 
+def test_paired_outcomes_summarise_pairs_and_cluster_the_interval_by_partner():
+    # A wins every episode of partner "p0" that B loses and nothing else differs: b = 3, c = 0
+    a = _eps([1, 1, 1, 1, 1, 1], partners=("p0", "p1"))
+    b = _eps([0, 1, 0, 1, 0, 1], partners=("p0", "p1"))
+    po = stats.paired_outcomes(stats.pair_episodes(a, b))
+    assert (po.mc.n, po.mc.b, po.mc.c, po.wins_a, po.wins_b) == (6, 3, 0, 6, 3)
+    assert (po.sr_a, po.sr_b) == (1.0, 0.5) and po.mc.p == pytest.approx(2 / 8)
+    d, lo, hi = po.delta
+    assert d == pytest.approx(0.5) and lo <= d <= hi and lo == 0.0            # a resample of only p1 gives 0
+    assert stats.paired_outcomes(stats.pair_episodes(a, b), interval=False).delta is None
+    with pytest.raises(ValueError, match="no paired episodes"):
+        stats.paired_outcomes([])
+
+
 def test_holm_on_a_known_list():
     # sorted 0.005, 0.01, 0.03, 0.04 → ×4, ×3, ×2, ×1 = 0.02, 0.03, 0.06, 0.04 → running max 0.02, 0.03, 0.06, 0.06
     raw = [0.01, 0.04, 0.03, 0.005]
