@@ -723,13 +723,19 @@ TRACKS_NOTE = ("The tables above hold the rows that do not learn and any learned
                "in a table of another budget.")
 
 
+PARTNERS_TITLE = "Success rate by partner model (SR %, Wilson 95 % interval, all scenarios pooled)"
+
+
 def _tracks_markdown(t: dict) -> list[str]:
-    """One section per training track: its SR table and its statistics v2 (paired against robot-script)."""
+    """One section per training track: its SR table, its statistics v2 (paired against robot-script) and its
+    SR by partner model (where a track's agents gain or lose against the baselines)."""
     parts = []
     for name, tt, v2 in t.get("tracks", []):
         h = ["Category", "Scenario"] + tt["heads"]
         parts += [f"## {esc(track_title(name))}", "", _md_table(h + ["Arch. gain Δ"], tt["sr"]), ""]
         parts += [line.replace("## ", "### ", 1) if line.startswith("## ") else line for line in _v2_markdown(v2)]
+        parts += [f"### {PARTNERS_TITLE}", "", _md_table(["Partner model", "Episodes"] + tt["heads"], tt["partners"]),
+                  ""]
     return parts + ([TRACKS_NOTE, ""] if parts else [])
 
 
@@ -750,7 +756,7 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
                   "## Completion time Γ (s, mean ± std over successful episodes)", "", _md_table(h, t["gamma"]), "",
                   "## Object tilt rate α̇ (°/s, mean ± std over successful episodes; carried objects only)", "",
                   _md_table(h, t["tilt"]), "",
-                  "## Success rate by partner model (SR %, Wilson 95 % interval, all scenarios pooled)", "",
+                  f"## {PARTNERS_TITLE}", "",
                   _md_table(["Partner model", "Episodes"] + t["heads"], t["partners"]), "",
                   "## Success rate by partner model × category (SR %, Wilson 95 % interval, descriptive)", "",
                   _md_table(["Partner model", "Category", "Episodes"] + t["heads"], t["partner_cells"]), "",
@@ -850,6 +856,8 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
                 body += [_html_table(paired_head(tmulti), paired_cells(tpc["rows"], tmulti)),
                          f"<p>{paired_verdict(tpc['rows'])}</p>"]
             body += _generalization_html(tv2)
+            body += [f"<h3>{esc(PARTNERS_TITLE)}</h3>",
+                     _html_table(["Partner model", "Episodes"] + tt["heads"], tt["partners"])]
         if t.get("tracks"):
             body += [f"<p>{esc(TRACKS_NOTE)}</p>"]
         body += ["<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),

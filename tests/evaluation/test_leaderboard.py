@@ -480,6 +480,27 @@ def test_each_training_track_has_its_own_table_and_budgets_never_mix(tmp_path):
     assert [rows[a][3] for a in ("robot-script-v0", "happo-v0", "mappo-v0", "ippo-v0")] == ["--", "100k", "1M", "--"]
 
 
+def test_a_tracks_section_shows_its_rows_by_partner_model(tmp_path):
+    """Where a track's learned agent gains or loses on the same partners as the baseline: the track's own
+    partner-model table, with the track's rows only."""
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 0, "S21": 0}, n=12, fails_with="hesitant"))
+    for agent, track, fails in (("happo-v0", "100k", "noisy"), ("mappo-v0", None, "hesitant")):
+        r = make_record(agent, {"S11": 0, "S21": 0}, n=12, train_seed=0, fails_with=fails)
+        r["agent"]["track"] = track
+        write(tmp_path, f"{agent}.json", r)
+    rep = leaderboard.render(tmp_path)
+    md = rep.readme.read_text()
+    sec = md.split("## Track 100k", 1)[1].split("\n## ")[0]
+    table = sec.split(f"### {leaderboard.PARTNERS_TITLE}", 1)[1].strip().split("\n\n")[0].splitlines()
+    head = [c.strip() for c in table[0].strip("|").split("|")]
+    assert head == ["Partner model", "Episodes", "robot-script-v0", "happo-v0"]        # no untracked mappo
+    rows = {line.split(" | ")[0].strip("| "): [c.strip() for c in line.strip("|").split("|")] for line in table[2:]}
+    assert set(rows) == {p["model"] for p in PARTNERS}
+    assert rows["noisy"][3].startswith("0.0 [") and rows["noisy"][2].startswith("100.0 [")
+    assert rows["hesitant"][3].startswith("100.0 [") and rows["hesitant"][2].startswith("0.0 [")
+    assert rep.html.read_text().count(leaderboard.PARTNERS_TITLE) == 1        # the track's (the main one's is short)
+
+
 def test_cognition_track_pairs_each_provider_with_the_same_agents_oracle_episodes(tmp_path):
     """Full-manifest rows pair every episode; a record of some scenarios pairs those scenarios' oracle episodes
     and names them; the anchor metrics are counted where the episodes carry them, `--` where they do not."""
