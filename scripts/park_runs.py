@@ -6,6 +6,7 @@ a 100k run costs ~1.9 h and its evaluations ~2 h more, longer than what is left 
 session stops each unfinished run is parked, and committed:
 
     python scripts/park_runs.py park /work/fresh/runs/track100k      # → agents/checkpoints/parked/track100k/
+    python scripts/park_runs.py park /work/fresh/runs/track100k/happo-s1      # that run alone
     git add agents/checkpoints/parked && git commit -m "Park ..."
 
 ``park`` copies, for every run folder under SRC, what continuing it needs and nothing the run can rebuild:
@@ -64,9 +65,12 @@ def keep(run: Path) -> list[Path]:
 
 
 def park(src: Path, log=print) -> list[Path]:
-    """Park every run folder directly under ``src`` (one holding a config.json); returns the parked folders."""
+    """Park every run folder directly under ``src`` (one holding a config.json), or ``src`` alone when it is
+    a run folder itself; returns the parked folders."""
     parked = []
-    for run in sorted(p for p in src.iterdir() if (p / "config.json").is_file()):
+    is_run = lambda p: (p / "config.json").is_file()
+    runs = [src] if is_run(src) else sorted(p for p in src.iterdir() if is_run(p))
+    for run in runs:
         dst = parked_dir(run)
         tmp = dst.with_name(dst.name + ".parking")
         shutil.rmtree(tmp, ignore_errors=True)
@@ -96,7 +100,8 @@ def restore(run: Path, log=print) -> bool:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    sub.add_parser("park", help="park every run folder under SRC").add_argument("src", type=Path)
+    sub.add_parser("park", help="park every run folder under SRC, or SRC alone when it is a run folder").add_argument(
+        "src", type=Path)
     sub.add_parser("restore", help="restore RUN from its parked copy if RUN does not exist").add_argument(
         "run", type=Path)
     sub.add_parser("drop", help="remove RUN's parked copy (once it has landed)").add_argument("run", type=Path)

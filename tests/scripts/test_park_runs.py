@@ -92,6 +92,15 @@ def test_a_milestone_whose_curve_point_is_finished_is_not_parked(tmp_path, parke
     assert (dst / "curve" / "iter_000020" / "result.json").is_file() and (dst / "curve" / "curve.json").is_file()
 
 
+def test_a_run_folder_given_alone_parks_that_run_and_no_other(tmp_path, parked):
+    runs = tmp_path / "runs" / "track100k"
+    fake_run(runs / "happo-s0", last_iter=20, done=True)      # landed: must not come back by a park of s1
+    fake_run(runs / "happo-s1", last_iter=13)
+    assert park_runs.park(runs / "happo-s1", log=lambda *_: None) == [parked / "track100k" / "happo-s1"]
+    assert sorted(p.name for p in (parked / "track100k").iterdir()) == ["happo-s1"]
+    assert load_checkpoint(parked / "track100k" / "happo-s1" / "checkpoint_last.pt")["iteration"] == 12
+
+
 def test_restore_brings_a_parked_run_back_only_where_none_is(tmp_path, parked, monkeypatch):
     run = tmp_path / "runs" / "track100k" / "happo-s0"
     fake_run(run, last_iter=13)
