@@ -137,7 +137,8 @@ def _leaderboard(a: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------------------------ compare
 def _compare_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("a", help="record A: a run folder of hrc-bench evaluate or a record file")
+    p.add_argument("a", help="record A: a run folder of hrc-bench evaluate or a record file; several records of one "
+                             "agent joined by commas (its training seeds) are pooled, as the board pools seeds")
     p.add_argument("b", nargs="+", help="records to pair A with, episode by episode (same manifest)")
     p.add_argument("--no-scenarios", action="store_true", help="no per-scenario counts")
     p.add_argument("--json", action="store_true", help="print the comparisons as JSON")

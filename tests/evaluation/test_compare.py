@@ -73,3 +73,26 @@ def test_a_run_folder_stands_for_its_record_and_the_cli_prints_text_or_json(tmp_
     capsys.readouterr()
     assert cli.main(["compare", str(run), str(run / "result.json")]) == 0     # one agent id twice: paths shown
     assert f"happo-v0 ({run}) vs happo-v0 ({run / 'result.json'})" in capsys.readouterr().out
+
+
+def test_a_comma_joined_a_pools_its_seeds_as_the_board_does(tmp_path):
+    base = _write(tmp_path / "script.json", make_record("robot-script-v0", {"S11": 50, "S21": 50}, n=20))
+    s1 = _write(tmp_path / "s1.json", make_record("happo-v0", {"S11": 70, "S21": 50}, n=20, train_seed=1))
+    s2 = _write(tmp_path / "s2.json", make_record("happo-v0", {"S11": 60, "S21": 40}, n=20, train_seed=2))
+    (one1,), (one2,) = compare(s1, [base]), compare(s2, [base])
+    (c,) = compare(f"{s1},{s2}", [base])
+    o = c.overall
+    assert o.n == 80 and (o.b, o.c) == (one1.overall.b + one2.overall.b, one1.overall.c + one2.overall.c)
+    assert o.sr_b == 0.5 and o.sr_a == pytest.approx((24 + 20) / 80)    # the script's episodes reused per seed
+    assert c.a.train_seed is None and c.a.pooled_seeds == [1, 2]
+    # P(improvement): S11 both seeds above the script (1.0), S21 one level (0.5) and one below (0): (1 + 0.25)/2
+    assert c.poi == pytest.approx(0.625) and one1.poi is None
+    assert c.by_scenario["HRC-S11-v0"].n == 40
+    assert cli.main(["compare", f"{s1},{s2}", str(base)]) == 0
+
+
+def test_a_pooled_a_of_two_agents_is_a_typed_error(tmp_path):
+    a = _write(tmp_path / "a.json", make_record("happo-v0", {"S11": 50}, n=20, train_seed=1))
+    b = _write(tmp_path / "b.json", make_record("ippo-v0", {"S11": 50}, n=20, train_seed=1))
+    with pytest.raises(ResultFileError, match=r"one agent id .*'happo-v0', 'ippo-v0'"):
+        compare(f"{a},{b}", [a])
