@@ -19,6 +19,10 @@ of a committed record (default: robot-script's test-id record), exact McNemar, u
 point; a claim over several points needs Holm's correction). Milestones a run has not reached yet are
 reported and skipped; ``--plot FILE`` draws every run's points (SR with its partner-resampling interval
 against env steps), one colour per agent, with the baseline's SR on the same episodes.
+
+A RUN may also be a gathered curve alone, a ``curve.json`` or a folder holding one without a ``config.json``
+(the committed docs/curves/*/): it is read as it stands, not evaluated, so figures are redrawn from a clean
+clone (``hrc-bench curve docs/curves/track100k-happo-mix-s* --plot FILE.png``).
 """
 from __future__ import annotations
 
@@ -82,6 +86,25 @@ def finished_points(run: str | Path) -> dict[float, dict]:
                                   "global_step": p["global_step"], "result": str(result),
                                   "checkpoint": str(Path(run) / "checkpoints" / Path(p["checkpoint"]).name)}
     return out
+
+
+def gathered(path: str | Path) -> dict | None:
+    """The curve document at ``path`` when it is a gathered curve alone (a ``curve.json``, or a folder with one
+    and no ``config.json``), else None; HRCError when that file is not a curve of :data:`FORMAT`."""
+    from hrc_bench.errors import HRCError
+
+    path = Path(path)
+    if path.is_dir() and not (path / "config.json").exists() and (path / "curve.json").is_file():
+        path = path / "curve.json"
+    if not path.is_file():
+        return None
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise HRCError(f"{path}: not a readable curve document ({exc})") from exc
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise HRCError(f"{path}: not a {FORMAT} document (format {doc.get('format') if isinstance(doc, dict) else None!r})")
+    return doc
 
 
 def point_dir(run: str | Path, iteration: int) -> Path:
@@ -181,7 +204,8 @@ def plot(curves: list[dict], path: str | Path) -> None:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("runs", nargs="+", help="training run folders (hrc-bench train --out)")
+    p.add_argument("runs", nargs="+", help="training run folders (hrc-bench train --out), or gathered curves "
+                                           "(a curve.json, or a folder holding one: read, not evaluated)")
     p.add_argument("--episodes", type=int, default=7,
                    help="episodes per scenario of test-id (default 7: one block, 63 episodes)")
     p.add_argument("--workers", type=int, default=2, help="evaluation worker processes (default 2)")
@@ -193,8 +217,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(a: argparse.Namespace) -> int:
     baseline = None if a.baseline == "none" else a.baseline
-    curves = [curve(r, a.episodes, a.workers, baseline, progress=not a.no_progress,
-                    log=lambda m: print(m, file=sys.stderr)) for r in a.runs]
+    curves = [gathered(r) or curve(r, a.episodes, a.workers, baseline, progress=not a.no_progress,
+                                   log=lambda m: print(m, file=sys.stderr)) for r in a.runs]
     for c in curves:
         for p in c["points"]:
             vs = p["vs_baseline"]

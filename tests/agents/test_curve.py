@@ -85,3 +85,22 @@ def test_curve_refuses_a_folder_that_is_not_a_run(tmp_path):
     from hrc_bench.errors import HRCError
     with pytest.raises(HRCError, match="not a training run folder"):
         cli_curve.milestones(tmp_path)
+
+
+def test_a_gathered_curve_is_read_not_evaluated_and_drawn(tiny_cfg, tmp_path, monkeypatch, capsys):
+    import pytest
+    from hrc_bench import cli
+    from hrc_bench.errors import HRCError
+    run = _run(tiny_cfg, tmp_path, monkeypatch)
+    doc = cli_curve.curve(run, episodes=7, workers=0, baseline=None, progress=False, log=lambda m: None)
+    kept = tmp_path / "docs" / "curves" / "track-ppo-s0"            # as committed: curve.json and the records
+    kept.mkdir(parents=True)
+    (kept / "curve.json").write_text((run / "curve" / "curve.json").read_text())
+    assert cli_curve.gathered(kept) == doc == cli_curve.gathered(kept / "curve.json")
+    assert cli_curve.gathered(run) is None                         # a run folder is evaluated, not read
+    out = tmp_path / "fig.png"
+    assert cli.main(["curve", str(kept), "--plot", str(out), "--no-progress"]) == 0
+    assert out.stat().st_size > 5000 and f"SR {100 * doc['points'][0]['sr']:.1f} %" in capsys.readouterr().out
+    (kept / "curve.json").write_text(json.dumps({"format": "something-else"}))
+    with pytest.raises(HRCError, match="not a hrc-bench-curve/1 document"):
+        cli_curve.gathered(kept)
