@@ -251,7 +251,7 @@ def _tables(recs: list[dict]) -> dict:
         s = key(pooled[script[0]])
         ls = [v for v in (key(pooled[a]) for a in learned_ids) if v is not None]
         d = stats.arch_gain(ls, s) if s else None
-        return "--" if d is None else f"{100 * d:+.1f} %"
+        return "--" if d is None else f"{round(100 * d, 1) + 0.0:+.1f} %"     # + 0.0: no "-0.0 %"
 
     sr, gamma, tilt = [], [], []
     for cat, sid, name in rows:
@@ -272,12 +272,15 @@ def _tables(recs: list[dict]) -> dict:
     team_rows = team_table({a: main[(a, "oracle")] for a in ids})
 
     # SR by partner model: where the agents fail (the same test partners for every row)
+    def episodes(cells):             # one count, or each distinct one where pooled seeds hold more ("81 / 162")
+        return " / ".join(str(n) for n in sorted({c["n"] for c in cells if c}))
+
     models = sorted({m for a in ids for m in pooled[a].partner_models})
-    partner_rows = [[esc(m), str(max(pooled[a].partner_models.get(m, {}).get("n", 0) for a in ids))]
+    partner_rows = [[esc(m), episodes([pooled[a].partner_models.get(m) for a in ids])]
                     + [_sr_cell(pooled[a].partner_models.get(m)) for a in ids] for m in models]
     keys = {k for a in ids for k in pooled[a].partner_cells}
     cat_order = [c for c in CATEGORY_ORDER if any(k[1] == c for k in keys)] + sorted({k[1] for k in keys} - set(CATEGORY_ORDER))
-    cell_rows = [[esc(m), esc(c), str(max(pooled[a].partner_cells.get((m, c), {}).get("n", 0) for a in ids))]
+    cell_rows = [[esc(m), esc(c), episodes([pooled[a].partner_cells.get((m, c)) for a in ids])]
                  + [_sr_cell(pooled[a].partner_cells.get((m, c))) for a in ids]
                  for m in models for c in cat_order if (m, c) in keys]
 

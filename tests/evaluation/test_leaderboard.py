@@ -153,6 +153,17 @@ def test_sr_by_partner_model_shows_where_an_agent_fails(tmp_path):
                                                       if s.partner_id.startswith("hesitant-"))
 
 
+def test_the_partner_rows_name_each_episode_count_where_seeds_are_pooled(tmp_path):
+    write(tmp_path, "a.json", make_record("robot-script-v0", {"S11": 50}, n=12))
+    for seed in (0, 1):
+        write(tmp_path, f"h{seed}.json", make_record("happo-v0", {"S11": 50}, n=12, train_seed=seed))
+    md = leaderboard.render(tmp_path).readme.read_text()
+    section = md[md.index("## Success rate by partner model"):].split("\n## ")[0]
+    n = sum(1 for s in build_manifest("S11", "test", 12, partners=PARTNERS) if s.partner_id.startswith("hesitant-"))
+    (row,) = [line for line in section.splitlines() if line.startswith("| hesitant |")]
+    assert row.split("|")[2].strip() == f"{n} / {2 * n}"      # the script's episodes, then happo's two seeds'
+
+
 def test_sr_by_partner_model_and_category_splits_the_model_rows(tmp_path, monkeypatch):
     rec = make_record("robot-script-v0", {"S11": 0, "S21": 0}, n=12, fails_with="hesitant")
     for e in rec["episodes"]:                               # on S21 (SCT) the script also fails with noisy
