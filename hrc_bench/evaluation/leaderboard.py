@@ -476,8 +476,14 @@ def paired_verdict(rows: list[PairedRow]) -> str:
     if not sig:
         return (f"No row differs from the baseline at Holm-adjusted p < {stats.ALPHA}: on these episodes no agent is "
                 "shown to be better or worse than robot-script.")
-    return (f"Rows with Holm-adjusted p < {stats.ALPHA}: " + "; ".join(
+    text = (f"Rows with Holm-adjusted p < {stats.ALPHA}: " + "; ".join(
         f"{esc(r.agent)} seeds {esc(r.seeds)} ({esc(r.split)}): ΔSR {100 * r.delta[0]:+.1f} pp" for r in sig) + ".")
+    # a seed that differs while the agent's seeds pooled do not: the checkpoint differs, the agent is not shown to
+    lone = [p for p in rows if p.pooled and p.p_holm >= stats.ALPHA
+            and any(r.agent == p.agent and r.split == p.split and not r.pooled for r in sig)]
+    return text + "".join(
+        f" {esc(p.agent)} ({esc(p.split)}) with its seeds {esc(p.seeds)} pooled is not shown different (ΔSR "
+        f"{100 * p.delta[0]:+.1f} pp, Holm p {p.p_holm:.2g}): that is one checkpoint, not the agent." for p in lone)
 
 
 PAIRED_NOTE = ("Each learned agent's episodes are matched with robot-script's same episodes (scenario, episode, "

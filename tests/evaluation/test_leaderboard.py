@@ -300,6 +300,17 @@ def test_paired_comparison_finds_ten_more_wins_on_the_same_manifest(tmp_path):
     assert "Minimal detectable difference, split test: one seed on the shared manifest (N = 40" in md
 
 
+def test_a_seed_that_differs_while_its_pooled_seeds_do_not_is_named_as_one_checkpoint(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 50}, n=40))
+    write(tmp_path, "h0.json", make_record("happo-v0", {"S11": 80}, n=40, train_seed=0))    # 12 more wins
+    write(tmp_path, "h1.json", make_record("happo-v0", {"S11": 35}, n=40, train_seed=1))    # 6 fewer
+    md = leaderboard.render(tmp_path).readme.read_text()
+    rows = {(r[0], r[1]): r for r in _rows(_section(md, "Paired comparison against robot-script"))}
+    assert float(rows[("happo-v0", "0")][7]) < 0.05 <= float(rows[("happo-v0 (pooled)", "0, 1")][7])
+    assert "Rows with Holm-adjusted p < 0.05: happo-v0 seeds 0 (test)" in md
+    assert "happo-v0 (test) with its seeds 0, 1 pooled is not shown different" in md and "one checkpoint" in md
+
+
 def test_identical_records_give_p_one_and_a_degenerate_interval(tmp_path):
     write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60, "S21": 40}, n=20))
     for seed in (0, 1):
