@@ -136,9 +136,9 @@ def compare(a_path, b_paths, by_scenario: bool = True) -> list[Comparison]:
     pooled = len(a_recs) > 1
     sa = _side(a_path, a_recs[0][1])
     if pooled:
-        digests = {_side(p, r).behaviour_digest for p, r in a_recs}
         sa.train_seed, sa.pooled_seeds = None, [r["agent"].get("train_seed") for _, r in a_recs]
-        sa.behaviour_digest = digests.pop() if len(digests) == 1 else None
+        if not all(same_behaviour(sa.behaviour_digest, _side(p, r).behaviour_digest) for p, r in a_recs[1:]):
+            sa.behaviour_digest = None      # A's seeds come from differently behaving engines: flagged below
     out = []
     for bp in b_paths:
         b_rec = load_record(bp)

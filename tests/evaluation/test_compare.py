@@ -89,6 +89,11 @@ def test_a_comma_joined_a_pools_its_seeds_as_the_board_does(tmp_path):
     assert c.poi == pytest.approx(0.625) and one1.poi is None
     assert c.by_scenario["HRC-S11-v0"].n == 40
     assert cli.main(["compare", f"{s1},{s2}", str(base)]) == 0
+    assert c.same_behaviour
+    other = make_record("happo-v0", {"S11": 60, "S21": 40}, n=20, train_seed=3)
+    other["package"]["behaviour_digest"] = "0" * 64                        # a seed from another engine
+    (mixed,) = compare(f"{s1},{_write(tmp_path / 's3.json', other)}", [base])
+    assert not mixed.same_behaviour and mixed.a.behaviour_digest is None
 
 
 def test_a_pooled_a_of_two_agents_is_a_typed_error(tmp_path):
