@@ -390,17 +390,42 @@ def _paired_row(split, agent, recs, base, poi) -> PairedRow:
     return PairedRow(split, agent, seeds, len(recs) > 1, po.mc, po.sr_a, po.sr_b, po.delta, poi)
 
 
+@dataclass
+class SeedPair:
+    """Two training seeds of one agent on the episodes they share: seeds (A's, B's), po: A against B (McNemar
+    with b: A won and B lost, both SRs, ΔSR A − B with its partner-resampling interval)."""
+    split: str
+    agent: str
+    seeds: tuple[str, str]
+    po: stats.PairedOutcomes
+
+
+def _seed_pairs(split: str, agent: str, group: list[dict]) -> list[SeedPair]:
+    """Every pair of ``group``'s records (one agent's seeds, in seed order) that share a manifest."""
+    out = []
+    for i, a in enumerate(group):
+        for b in group[i + 1:]:
+            try:
+                po = stats.paired_outcomes(stats.pair_episodes(a["episodes"], b["episodes"]))
+            except ValueError:
+                continue
+            out.append(SeedPair(split, agent, (str(a["agent"].get("train_seed")), str(b["agent"].get("train_seed"))),
+                                po))
+    return out
+
+
 def paired_comparison(recs: list[dict]) -> dict:
     """The learned agents against robot-script, split by split, on the episodes they share.
 
-    Returns ``{"rows": [PairedRow], "notes": [text], "mdd": [text], "baselines": {split: agent id}}``. Per
+    Returns ``{"rows": [PairedRow], "notes": [text], "mdd": [text], "baselines": {split: agent id},
+    "seed_pairs": [SeedPair]}`` (every pair of a learned agent's seeds on a split, against each other). Per
     learned (agent, split): one row per training seed, and, with ≥ 2 seeds that share the baseline's episodes,
     a pooled row stacking their pairs (the baseline's episode is reused once per seed) with P(improvement)
     over the seeds. Holm's adjustment runs over every row of every split (one family). A record that does not
     share the baseline's manifest is a note, not a row. ``mdd``: per split, the minimal detectable difference
     for one seed's N = the baseline's episodes at the discordance the per-seed rows show.
     """
-    rows, notes, mdd, baselines = [], [], [], {}
+    rows, notes, mdd, baselines, seed_pairs = [], [], [], {}, []
     for split in _splits(recs):
         groups = _groups([r for r in recs if r["split"] == split and r["anchors"] == "oracle"])
         base_id = _baseline(groups)
@@ -429,6 +454,7 @@ def paired_comparison(recs: list[dict]) -> dict:
             if len(ok) > 1:
                 poi = stats.probability_of_improvement(_sr_matrix(ok, base_sids), _sr_matrix([base], base_sids))
                 rows.append(_paired_row(split, agent, ok, base, poi))
+                seed_pairs += _seed_pairs(split, agent, ok)
             rows += seed_rows
         singles = [r for r in rows if r.split == split and not r.pooled]
         if singles:
@@ -443,7 +469,7 @@ def paired_comparison(recs: list[dict]) -> dict:
                        f"SR {100 * sr_mean:.1f} %: {fmt(d_unpair)}.")
     for r, h in zip(rows, stats.holm([r.mc.p for r in rows])):
         r.p_holm = h
-    return {"rows": rows, "notes": notes, "mdd": mdd, "baselines": baselines}
+    return {"rows": rows, "notes": notes, "mdd": mdd, "baselines": baselines, "seed_pairs": seed_pairs}
 
 
 def _p_cell(p: float) -> str:
@@ -484,6 +510,28 @@ def paired_verdict(rows: list[PairedRow]) -> str:
     return text + "".join(
         f" {esc(p.agent)} ({esc(p.split)}) with its seeds {esc(p.seeds)} pooled is not shown different (ΔSR "
         f"{100 * p.delta[0]:+.1f} pp, Holm p {p.p_holm:.2g}): that is one checkpoint, not the agent." for p in lone)
+
+
+SEED_PAIRS_TITLE = "Seed against seed: how far one agent's training seeds differ"
+SEED_PAIRS_HEAD = ["Split", "Agent", "Seeds A / B", "Paired episodes", "SR A (Wilson 95 %)", "SR B (Wilson 95 %)",
+                   "b (A won, B lost)", "c (A lost, B won)", "ΔSR A − B (pp, partner-bootstrap 95 %)",
+                   "McNemar p (exact)"]
+SEED_PAIRS_NOTE = ("Every pair of one agent's training seeds on the episodes both played (same code and budget, "
+                   "another seed). McNemar tests the two checkpoints on these episodes and carries no variance "
+                   "between training seeds, so a small p here says that a one-seed row of that agent judges its "
+                   "checkpoint, not the agent: read the pooled row and P(improvement) for the agent. Descriptive of "
+                   "the seed spread; no multiplicity adjustment.")
+
+
+def _wins_cell(wins: int, n: int) -> str:
+    lo, hi = stats.wilson_interval(wins, n)
+    return f"{100 * wins / n:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def seed_pair_cells(pairs: list[SeedPair]) -> list[list[str]]:
+    return [[esc(q.split), esc(q.agent), f"{esc(q.seeds[0])} / {esc(q.seeds[1])}", str(q.po.mc.n),
+             _wins_cell(q.po.wins_a, q.po.mc.n), _wins_cell(q.po.wins_b, q.po.mc.n), str(q.po.mc.b), str(q.po.mc.c),
+             _pp_ci(q.po.delta, signed=True), _p_cell(q.po.mc.p)] for q in pairs]
 
 
 PAIRED_NOTE = ("Each learned agent's episodes are matched with robot-script's same episodes (scenario, episode, "
@@ -717,6 +765,9 @@ def _v2_markdown(v2: dict) -> list[str]:
     else:
         parts += ["No learned agent shares episodes with a robot-script record, so there is no paired comparison.", ""]
     parts += [esc(m) for m in pc["mdd"]] + ([""] if pc["mdd"] else [])
+    if pc.get("seed_pairs"):
+        parts += [f"## {SEED_PAIRS_TITLE}", "", _md_table(SEED_PAIRS_HEAD, seed_pair_cells(pc["seed_pairs"])), "",
+                  SEED_PAIRS_NOTE, ""]
     parts += [f"- {esc(m)}" for m in pc["notes"]] + ([""] if pc["notes"] else [])
     if v2.get("generalization"):
         parts += [f"## {GENERALIZATION_TITLE}", "", _md_table(generalization.HEAD, v2["generalization"]), "",
@@ -825,6 +876,13 @@ def _html_table(head: list[str], rows: list[list[str]]) -> str:
     return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
 
 
+def _seed_pairs_html(pc: dict) -> list[str]:
+    if not pc.get("seed_pairs"):
+        return []
+    return [f"<h3>{esc(SEED_PAIRS_TITLE)}</h3>", _html_table(SEED_PAIRS_HEAD, seed_pair_cells(pc["seed_pairs"])),
+            f"<p>{esc(SEED_PAIRS_NOTE)}</p>"]
+
+
 def _generalization_html(v2: dict) -> list[str]:
     if not v2.get("generalization"):
         return []
@@ -852,7 +910,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
         else:
             body += ["<p>No learned agent shares episodes with a robot-script record, so there is no paired "
                      "comparison.</p>"]
-        body += [f"<p>{esc(m)}</p>" for m in pc["mdd"]]
+        body += [f"<p>{esc(m)}</p>" for m in pc["mdd"]] + _seed_pairs_html(pc)
         if pc["notes"]:
             body += ["<ul>"] + [f"<li>{esc(m)}</li>" for m in pc["notes"]] + ["</ul>"]
         body += _generalization_html(v2)
@@ -863,7 +921,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
                      _html_table(tv2["overall"]["head"], tv2["overall"]["rows"])]
             if tpc["rows"]:
                 body += [_html_table(paired_head(tmulti), paired_cells(tpc["rows"], tmulti)),
-                         f"<p>{paired_verdict(tpc['rows'])}</p>"]
+                         f"<p>{paired_verdict(tpc['rows'])}</p>"] + _seed_pairs_html(tpc)
             body += _generalization_html(tv2)
             body += [f"<h3>{esc(PARTNERS_TITLE)}</h3>",
                      _html_table(["Partner model", "Episodes"] + tt["heads"], tt["partners"])]

@@ -311,6 +311,22 @@ def test_a_seed_that_differs_while_its_pooled_seeds_do_not_is_named_as_one_check
     assert "happo-v0 (test) with its seeds 0, 1 pooled is not shown different" in md and "one checkpoint" in md
 
 
+def test_every_pair_of_an_agents_seeds_is_compared_on_the_episodes_both_played(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 50}, n=40))
+    for seed, sr in enumerate((80, 35, 35)):             # seed 0 wins episodes 0..31, seeds 1 and 2 episodes 0..13
+        write(tmp_path, f"h{seed}.json", make_record("happo-v0", {"S11": sr}, n=40, train_seed=seed))
+    write(tmp_path, "ppo.json", make_record("ppo-v0", {"S11": 60}, n=40, train_seed=0))     # one seed: no pair
+    rep = leaderboard.render(tmp_path)
+    rows = _rows(_section(rep.readme.read_text(), "Seed against seed"))
+    assert [r[:4] for r in rows] == [["test", "happo-v0", "0 / 1", "40"], ["test", "happo-v0", "0 / 2", "40"],
+                                     ["test", "happo-v0", "1 / 2", "40"]]
+    split, agent, seeds, n, sr_a, sr_b, b, c, delta, p = rows[0]
+    assert (sr_a.split()[0], sr_b.split()[0], b, c) == ("80.0", "35.0", "18", "0")
+    assert delta.startswith("+45.0 [") and float(p) == pytest.approx(2 * 0.5 ** 18, rel=1e-2)
+    assert rows[2][6:8] == ["0", "0"] and rows[2][9] == "1.000"          # two seeds alike: p 1
+    assert "Seed against seed" in rep.html.read_text()
+
+
 def test_identical_records_give_p_one_and_a_degenerate_interval(tmp_path):
     write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60, "S21": 40}, n=20))
     for seed in (0, 1):
