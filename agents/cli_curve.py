@@ -18,7 +18,8 @@ then their episodes; evaluation/stats.py). ``vs_baseline`` pairs the point's epi
 of a committed record (default: robot-script's test-id record), exact McNemar, uncorrected (one test per
 point; a claim over several points needs Holm's correction). Milestones a run has not reached yet are
 reported and skipped; ``--plot FILE`` draws every run's points (SR with its partner-resampling interval
-against env steps), one colour per agent, with the baseline's SR on the same episodes.
+against env steps), one colour per agent, with the baseline's SR on the same episodes. ``--trend`` prints, per
+agent, the slope of SR per doubling of env steps over all its runs' points (:func:`trend`).
 
 A RUN may also be a gathered curve alone, a ``curve.json`` or a folder holding one without a ``config.json``
 (the committed docs/curves/*/): it is read as it stands, not evaluated, so figures are redrawn from a clean
@@ -169,6 +170,79 @@ def curve(run: str | Path, episodes: int = 7, workers: int = 2, baseline: str | 
     return doc
 
 
+def point_episodes(source: str | Path, pt: dict) -> list[dict]:
+    """The episodes of one curve point: from a gathered curve's folder (``iter_NNNNNN.json`` beside its
+    curve.json, docs/curves/*/) or from a run's ``RUN/curve/iter_NNNNNN/result.json``."""
+    from hrc_bench.errors import HRCError
+    from hrc_bench.evaluation.records import load
+
+    src = Path(source)
+    folder = src.parent if src.is_file() else src
+    for path in (folder / f"iter_{pt['iteration']:06d}.json", point_dir(src, pt["iteration"]) / "result.json"):
+        if path.is_file():
+            return load(path)["episodes"]
+    raise HRCError(f"{source}: no record of the point at iteration {pt['iteration']} (looked for {path.name} and "
+                   f"curve/iter_{pt['iteration']:06d}/result.json)")
+
+
+def trend(runs: list[list[tuple[int, list[dict]]]], n_resamples: int | None = None, seed: int = 0) -> dict:
+    """How SR moves with training: the common slope of SR against log2(env steps) over the points of several
+    runs, one intercept per run (least squares on the points' SRs), per doubling of env steps.
+
+    runs: per run, its points as ``(global_step, episodes)``; the slope uses the episodes every point of every
+    run shares (the curve's fixed block), so all points are paired. Its 95 % interval resamples those episodes
+    two-stage (partners, then their episodes; evaluation/stats.py) with one draw applied to every point, so
+    it carries the episodes' noise, not the variance between training seeds (the runs' intercepts absorb their
+    levels). Returns ``{"slope", "ci": (lo, hi), "runs", "points", "episodes", "steps": (min, max)}``, SR as
+    fractions per doubling. HRCError when fewer than two distinct step counts or no shared episode.
+    """
+    import numpy as np
+
+    from hrc_bench.errors import HRCError
+    from hrc_bench.evaluation import stats
+
+    runs = [r for r in runs if r]
+    shared = set.intersection(*({stats.episode_key(e) for e in eps} for r in runs for _, eps in r)) if runs else set()
+    steps = sorted({s for r in runs for s, _ in r})
+    if len(steps) < 2 or not shared:
+        raise HRCError(f"a trend needs points at two or more step counts on shared episodes (got {len(steps)} step "
+                       f"count(s), {len(shared)} shared episodes)")
+    keys = sorted(shared)
+    x, y = [], []                                  # per point: centred log2 steps within its run; outcomes (K,)
+    for r in runs:
+        xs = np.log2([s for s, _ in r])
+        xs = xs - xs.mean()
+        for xi, (_, eps) in zip(xs, r):
+            by = {stats.episode_key(e): stats.succeeded(e) for e in eps}
+            x.append(xi)
+            y.append([by[k] for k in keys])
+    x, y = np.array(x), np.array(y, dtype=float)  # (P,), (P, K)
+    if not np.any(x):
+        raise HRCError("a trend needs some run with points at two or more step counts")
+    sxx = float(x @ x)
+    slope = float(x @ y.mean(axis=1)) / sxx      # the run means drop out: x is centred within each run
+    n_resamples = n_resamples or stats.N_RESAMPLES
+    partners = np.array([k[stats.EPISODE_KEY.index("partner_id")] for k in keys])
+    rng = np.random.default_rng(seed)
+    groups = [np.flatnonzero(partners == p) for p in np.unique(partners)]
+    dist = np.empty(n_resamples)
+    for i in range(n_resamples):
+        picked = [groups[j] for j in rng.integers(len(groups), size=len(groups))]
+        idx = np.concatenate([g[rng.integers(g.size, size=g.size)] for g in picked])
+        dist[i] = float(x @ y[:, idx].mean(axis=1)) / sxx
+    lo, hi = np.percentile(dist, [100 * (1 - stats.CONFIDENCE) / 2, 100 * (1 + stats.CONFIDENCE) / 2])
+    return {"slope": slope, "ci": (float(lo), float(hi)), "runs": len(runs), "points": len(x),
+            "episodes": len(keys), "steps": (steps[0], steps[-1])}
+
+
+def trend_line(agent: str, t: dict) -> str:
+    return (f"{agent} trend over {t['runs']} run(s), {t['points']} points on {t['episodes']} shared episodes "
+            f"({t['steps'][0]}–{t['steps'][1]} env steps): SR {100 * t['slope']:+.1f} pp per doubling of env steps "
+            f"[{100 * t['ci'][0]:+.1f}, {100 * t['ci'][1]:+.1f}] (least squares, one intercept per run; "
+            "partner-resampling 95 % over the episodes, not the training seeds); a straight line in log steps over "
+            "this range, descriptive, not a forecast")
+
+
 def plot(curves: list[dict], path: str | Path) -> None:
     """SR against env steps for every curve (partner-resampling 95 % bars), one colour and legend entry per
     run, named by its folder (two recipes of one agent and seed stay apart); the baseline's SR on the same
@@ -212,6 +286,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--baseline", default=DEFAULT_BASELINE,
                    help=f"record paired with every point (default {DEFAULT_BASELINE}; 'none': no test)")
     p.add_argument("--plot", default=None, metavar="FILE.png", help="draw every run's curve into FILE.png")
+    p.add_argument("--trend", action="store_true",
+                   help="per agent, the slope of SR per doubling of env steps over all its runs' points, with a "
+                        "partner-resampling 95 %% interval")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -227,6 +304,11 @@ def run(a: argparse.Namespace) -> int:
                   f"{100 * p['partner_bootstrap'][1]:.1f}] of {p['n']}"
                   + (f"; vs baseline {100 * vs['baseline_sr']:.1f} %: b={vs['b']} c={vs['c']} p={vs['p']:.3g}"
                      if vs else ""))
+    if a.trend:
+        for agent in sorted({c["agent"] for c in curves}):
+            mine = [(src, c) for src, c in zip(a.runs, curves) if c["agent"] == agent]
+            print(trend_line(agent, trend([[(p["global_step"], point_episodes(src, p)) for p in c["points"]]
+                                           for src, c in mine])))
     if a.plot:
         plot(curves, a.plot)
         print(f"plot → {a.plot}")

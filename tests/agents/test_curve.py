@@ -101,6 +101,38 @@ def test_a_gathered_curve_is_read_not_evaluated_and_drawn(tiny_cfg, tmp_path, mo
     out = tmp_path / "fig.png"
     assert cli.main(["curve", str(kept), "--plot", str(out), "--no-progress"]) == 0
     assert out.stat().st_size > 5000 and f"SR {100 * doc['points'][0]['sr']:.1f} %" in capsys.readouterr().out
+    capsys.readouterr()
+    assert cli.main(["curve", str(kept), "--trend", "--no-progress"]) == 2    # --trend needs the points' records
+    assert "no record of the point" in capsys.readouterr().err
+    for p in doc["points"]:                                          # gathered as scripts/land_run.sh does
+        (kept / f"iter_{p['iteration']:06d}.json").write_text(Path(p["result"]).read_text())
+    capsys.readouterr()
+    assert cli.main(["curve", str(kept), "--trend", "--no-progress"]) == 0
+    assert "ppo trend over 1 run(s)" in capsys.readouterr().out
     (kept / "curve.json").write_text(json.dumps({"format": "something-else"}))
     with pytest.raises(HRCError, match="not a hrc-bench-curve/1 document"):
         cli_curve.gathered(kept)
+
+
+def _eps(wins, n=40):
+    """n episodes of one block (5 partners, 8 episodes each): the first ``wins`` succeed."""
+    return [{"scenario_id": "HRC-S11-v0", "episode": i, "partner_id": f"p{i % 5}", "seed": i, "success": i < wins,
+             "error": None} for i in range(n)]
+
+
+def test_the_trend_is_the_common_slope_per_doubling_with_one_intercept_per_run():
+    import pytest
+    from hrc_bench.errors import HRCError
+    # run A 20 → 24 → 28 wins of 40 over 1k, 2k, 4k steps; run B at another level, the same +4 wins per doubling
+    a = [(1000, _eps(20)), (2000, _eps(24)), (4000, _eps(28))]
+    b = [(1000, _eps(8)), (2000, _eps(12)), (4000, _eps(16))]
+    t = cli_curve.trend([a, b])
+    assert t["slope"] == pytest.approx(0.10) and (t["runs"], t["points"], t["episodes"]) == (2, 6, 40)
+    assert 0 <= t["ci"][0] < 0.10 < t["ci"][1] and t["steps"] == (1000, 4000)
+    flat = cli_curve.trend([[(1000, _eps(20)), (8000, _eps(20))]])
+    assert flat["slope"] == 0 and flat["ci"] == (0, 0)                 # the same episodes won: no trend at all
+    down = cli_curve.trend([[(1000, _eps(30)), (2000, _eps(20))]])
+    assert down["slope"] == pytest.approx(-0.25) and down["ci"][1] < 0
+    assert "-25.0 pp per doubling" in cli_curve.trend_line("ppo", down)
+    with pytest.raises(HRCError, match="two or more step counts"):
+        cli_curve.trend([[(1000, _eps(20))], [(1000, _eps(30))]])
