@@ -11,7 +11,8 @@ answers it with the board's statistics (evaluation/stats.py) on the episodes the
 
 A may be several records of one agent id, their paths joined by commas (its training seeds): they are pooled as
 the board pools seeds, every seed's pairs with B stacked (B's episode reused once per seed), and the comparison
-adds P(improvement) over A's seeds (stats.probability_of_improvement, per scenario on the paired episodes).
+adds P(improvement) over A's seeds (stats.probability_of_improvement, per scenario on the paired episodes) and
+a seed-level test, Student's t over the seeds' own ΔSRs (stats.seed_level_test: the seed as the unit).
 
 Records are paired on their shared episodes (:func:`shared_pairs`): the same manifest (split, protocol,
 episodes per scenario, base seed), or one record's episodes all among the other's (a curve's 63-episode block
@@ -23,6 +24,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from hrc_bench.errors import ResultFileError
 from hrc_bench.evaluation import stats
@@ -54,7 +57,8 @@ class Comparison:
     """A against B. wilson_a/_b: 95 % intervals of each SR; delta: (ΔSR, low, high), fractions, paired
     partner-resampling interval; p: exact McNemar; p_holm: over the comparisons of one call;
     same_behaviour: whether the two records' engines behave alike (else the pairing compares engines too);
-    poi: P(improvement) of a pooled A's seeds over B, per scenario then averaged (None for one record)."""
+    poi: P(improvement) of a pooled A's seeds over B, per scenario then averaged (None for one record);
+    seed_test: Student's t over a pooled A's per-seed ΔSRs (stats.seed_level_test; None for one record)."""
     a: Side
     b: Side
     overall: Counts
@@ -66,6 +70,7 @@ class Comparison:
     same_behaviour: bool
     by_scenario: dict[str, Counts] = field(default_factory=dict)
     poi: float | None = None
+    seed_test: stats.SeedTest | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -152,15 +157,18 @@ def compare(a_path, b_paths, by_scenario: bool = True) -> list[Comparison]:
             for sid in sids:
                 per[sid] = _counts(stats.paired_outcomes([pr for pr in pairs if pr[0]["scenario_id"] == sid],
                                                          interval=False))
-        poi = None
+        poi = seed_test = None
         if pooled:
             if any({x["scenario_id"] for x, _ in ps} != set(sids) for ps in per_seed):
                 raise ResultFileError(f"{a_path} against {bp}: the pooled records do not cover the same scenarios")
             poi = stats.probability_of_improvement([_scenario_srs(ps, sids, 0) for ps in per_seed],
                                                    [_scenario_srs(per_seed[0], sids, 1)])
+            seed_test = stats.seed_level_test([np.mean([stats.succeeded(x) for x, _ in ps])
+                                               - np.mean([stats.succeeded(y) for _, y in ps]) for ps in per_seed])
         out.append(Comparison(
             sa, sb, _counts(po), stats.wilson_interval(po.wins_a, po.mc.n), stats.wilson_interval(po.wins_b, po.mc.n),
-            po.delta, po.mc.p, float("nan"), same_behaviour(sa.behaviour_digest, sb.behaviour_digest), per, poi))
+            po.delta, po.mc.p, float("nan"), same_behaviour(sa.behaviour_digest, sb.behaviour_digest), per, poi,
+            seed_test))
     for c, adj in zip(out, stats.holm([c.p for c in out])):
         c.p_holm = adj
     return out
@@ -187,7 +195,9 @@ def format_comparisons(comps: list[Comparison]) -> str:
             f"{100 * o.sr_b:.1f} % [{100 * c.wilson_b[0]:.1f}, {100 * c.wilson_b[1]:.1f}]; b/c {o.b}/{o.c}; "
             f"ΔSR {d:+.1f} pp [{lo:+.1f}, {hi:+.1f}] (paired, partner-resampling 95 %); "
             f"McNemar p {c.p:.3g}" + (f", Holm p {c.p_holm:.3g} over {len(comps)}" if len(comps) > 1 else "")
-            + ("" if c.poi is None else f"; P(improvement) {c.poi:.2f} over {len(c.a.pooled_seeds)} seeds"))
+            + ("" if c.poi is None else f"; P(improvement) {c.poi:.2f} over {len(c.a.pooled_seeds)} seeds")
+            + ("" if c.seed_test is None else f"; seed-level t {c.seed_test.t:.2f}, p {c.seed_test.p:.3g} "
+               f"({c.seed_test.df} df; the seed as the unit)"))
         if not c.same_behaviour:
             lines.append(f"  warning: the records' behaviour digests differ ({(c.a.behaviour_digest or '--')[:12]} "
                          f"vs {(c.b.behaviour_digest or '--')[:12]}): the pairs compare engines as well as agents")

@@ -380,6 +380,7 @@ class PairedRow:
     delta: tuple[float, float, float]
     poi: float | None
     p_holm: float = float("nan")
+    seed_test: stats.SeedTest | None = None
 
 
 def _paired_row(split, agent, recs, base, poi) -> PairedRow:
@@ -453,7 +454,9 @@ def paired_comparison(recs: list[dict]) -> dict:
                                  f"comparison with {base_id} — {exc}.")
             if len(ok) > 1:
                 poi = stats.probability_of_improvement(_sr_matrix(ok, base_sids), _sr_matrix([base], base_sids))
-                rows.append(_paired_row(split, agent, ok, base, poi))
+                pooled = _paired_row(split, agent, ok, base, poi)
+                pooled.seed_test = stats.seed_level_test([r.delta[0] for r in seed_rows])
+                rows.append(pooled)
                 seed_pairs += _seed_pairs(split, agent, ok)
             rows += seed_rows
         singles = [r for r in rows if r.split == split and not r.pooled]
@@ -484,14 +487,23 @@ def _pp_ci(v: tuple[float, float, float], signed: bool = False) -> str:
 def paired_head(multi_split: bool) -> list[str]:
     return (["Split"] if multi_split else []) + [
         "Agent", "Train seeds", "Paired episodes", "b (agent won, script lost)", "c (agent lost, script won)",
-        "ΔSR (pp, partner-bootstrap 95 %)", "McNemar p (exact)", "Holm p", "P(improvement)"]
+        "ΔSR (pp, partner-bootstrap 95 %)", "McNemar p (exact)", "Holm p", "P(improvement)",
+        "Seed-level p (t over the seeds' ΔSR)"]
 
 
 def paired_cells(rows: list[PairedRow], multi_split: bool) -> list[list[str]]:
     return [([esc(r.split)] if multi_split else []) + [
         esc(r.agent) + (" (pooled)" if r.pooled else ""), esc(r.seeds), str(r.mc.n), str(r.mc.b), str(r.mc.c),
         _pp_ci(r.delta, signed=True), _p_cell(r.mc.p), _p_cell(r.p_holm),
-        "--" if r.poi is None else f"{r.poi:.2f}"] for r in rows]
+        "--" if r.poi is None else f"{r.poi:.2f}", _seed_test_cell(r.seed_test)] for r in rows]
+
+
+def _seed_test_cell(t: stats.SeedTest | None) -> str:
+    if t is None:
+        return "--"
+    if t.p != t.p:                                   # nan: the seeds' ΔSRs are all alike
+        return f"-- (seeds alike, {t.df} df)"
+    return f"{_p_cell(t.p)} (t {t.t:.2f}, {t.df} df)"
 
 
 def paired_verdict(rows: list[PairedRow]) -> str:
@@ -543,7 +555,9 @@ PAIRED_NOTE = ("Each learned agent's episodes are matched with robot-script's sa
                f"{100 * stats.CONFIDENCE:.0f} % interval, not adjusted for the number of rows. Holm's adjustment of "
                "the p-values runs over every row of the table. P(improvement): per scenario, the share of (agent "
                "seed, robot-script run) pairs the agent's SR wins (ties ½), averaged over scenarios; descriptive, "
-               "without an interval.")
+               "without an interval. Seed-level p (pooled rows): Student's t of the seeds' own ΔSRs against 0, "
+               "the training seed as the unit, so the spread between seeds is its error term (three seeds need "
+               "|t| > 9.9 for p < 0.01); not in the Holm family.")
 
 def overall_clustered(recs: list[dict]) -> dict:
     """Per agent (oracle anchors, seeds pooled) and split: episodes, partners, SR with its Wilson interval (episodes

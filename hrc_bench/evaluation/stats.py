@@ -24,6 +24,7 @@ partner, so agents are compared *paired*, episode by episode, and intervals resa
   :func:`macro_sr_ci`: the mean of per-partner-model SRs, resampled within each model.
 - :func:`holm`: Holm step-down adjustment of a family of p-values.
 - :func:`probability_of_improvement`: P(A > B) over training seeds, averaged over scenarios (rliable).
+- :func:`seed_level_test`: Student's t over the training seeds' paired ΔSRs (the seed as the unit).
 - :func:`mdd_paired`, :func:`mdd_unpaired`: the smallest ΔSR a protocol detects at 80 % power.
 - :func:`performance_profile`: the fraction of (seed, scenario) SRs ≥ τ.
 """
@@ -364,6 +365,31 @@ def probability_of_improvement(scores_a, scores_b) -> float:
         raise ValueError(f"need (runs, scenarios) matrices with the same scenarios, got {a.shape} and {b.shape}")
     per = [st.mannwhitneyu(a[:, j], b[:, j]).statistic / (a.shape[0] * b.shape[0]) for j in range(a.shape[1])]
     return float(np.mean(per))
+
+
+@dataclass
+class SeedTest:
+    """A test across training seeds: mean and sample std (ddof=1) of the seeds' paired ΔSRs, Student's t with
+    ``df`` = seeds − 1 and its two-sided p (nan when the seeds' ΔSRs do not vary)."""
+    mean: float
+    std: float
+    t: float
+    df: int
+    p: float
+
+
+def seed_level_test(deltas: Sequence[float]) -> SeedTest:
+    """One-sample t-test of per-seed paired ΔSRs against 0 (``scipy.stats.ttest_1samp``): the training seed is
+    the unit, so its spread is the error term — what a McNemar test of stacked seeds leaves out (it treats the
+    episodes as the unit). It ignores the noise the shared episodes put into every seed alike. With few seeds
+    it is weak: three seeds need |t| > 9.9 for p < 0.01. ValueError with fewer than two seeds."""
+    d = np.asarray(deltas, dtype=float)
+    if d.ndim != 1 or d.size < 2:
+        raise ValueError(f"a seed-level test needs the ΔSR of two or more seeds, got {d.size}")
+    sd = float(d.std(ddof=1))
+    res = st.ttest_1samp(d, 0.0) if sd > 0 else None
+    return SeedTest(float(d.mean()), sd, float(res.statistic) if res else float("nan"), d.size - 1,
+                    float(res.pvalue) if res else float("nan"))
 
 
 def _z(alpha: float, power: float) -> tuple[float, float]:

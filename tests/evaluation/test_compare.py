@@ -6,7 +6,8 @@ from test_leaderboard import make_record
 
 from hrc_bench import cli
 from hrc_bench.errors import ResultFileError
-from hrc_bench.evaluation.compare import compare
+from hrc_bench.evaluation import stats
+from hrc_bench.evaluation.compare import compare, format_comparisons
 
 
 def _write(path, rec):
@@ -87,6 +88,11 @@ def test_a_comma_joined_a_pools_its_seeds_as_the_board_does(tmp_path):
     assert c.a.train_seed is None and c.a.pooled_seeds == [1, 2]
     # P(improvement): S11 both seeds above the script (1.0), S21 one level (0.5) and one below (0): (1 + 0.25)/2
     assert c.poi == pytest.approx(0.625) and one1.poi is None
+    # the seed as the unit: seed 1 +10 pp, seed 2 -0 pp (S11 +10, S21 -10 of 20 each) → t over 1 df
+    assert [round(one.delta[0], 3) for one in (one1, one2)] == [0.1, 0.0]
+    assert c.seed_test.df == 1 and c.seed_test.mean == pytest.approx(0.05) and one1.seed_test is None
+    assert c.seed_test.p == pytest.approx(stats.seed_level_test([0.1, 0.0]).p) and "seed-level t" in \
+        format_comparisons([c])
     assert c.by_scenario["HRC-S11-v0"].n == 40
     assert cli.main(["compare", f"{s1},{s2}", str(base)]) == 0
     assert c.same_behaviour

@@ -292,11 +292,11 @@ def test_paired_comparison_finds_ten_more_wins_on_the_same_manifest(tmp_path):
     write(tmp_path, "happo.json", make_record("happo-v0", {"S11": 75}, n=40))      # wins episodes 20..29 too
     md = leaderboard.render(tmp_path).readme.read_text()
     (row,) = _rows(_section(md, "Paired comparison against robot-script"))
-    agent, seeds, n, b, c, delta, p, p_holm, poi = row
+    agent, seeds, n, b, c, delta, p, p_holm, poi, seed_p = row
     assert (agent, n, b, c) == ("happo-v0", "40", "10", "0")
     assert float(p) == pytest.approx(2 * 0.5 ** 10, rel=1e-2) and float(p_holm) == float(p)  # one row: Holm = raw
     assert delta.startswith("+25.0 [") and float(delta.split("[")[1].split(",")[0]) > 0   # the interval excludes 0
-    assert "Rows with Holm-adjusted p < 0.05: happo-v0" in md and poi == "--"              # one seed: no P(impr.)
+    assert "Rows with Holm-adjusted p < 0.05: happo-v0" in md and poi == seed_p == "--"    # one seed: no P(impr.)
     assert "Minimal detectable difference, split test: one seed on the shared manifest (N = 40" in md
 
 
@@ -337,6 +337,7 @@ def test_identical_records_give_p_one_and_a_degenerate_interval(tmp_path):
     for r in rows:
         assert r[3:8] == ["0", "0", "+0.0 [+0.0, +0.0]", "1.000", "1.000"]
     assert rows[0][8] == "0.50" and "No row differs from the baseline" in md
+    assert rows[0][9] == "-- (seeds alike, 1 df)" and rows[1][9] == "--"
     assert "paired (McNemar, normal approximation) at the observed discordance ψ = (b + c)/n = 0.000: not reached" in md
 
 
@@ -353,6 +354,10 @@ def test_holm_column_is_never_below_the_raw_p_column(tmp_path):
     assert adj == pytest.approx(stats.holm(raw), abs=2e-3)
     pooled = rows[0]
     assert pooled[0] == "happo-v0 (pooled)" and pooled[2] == "240" and 0.5 < float(pooled[8]) <= 1.0
+    # the seeds' own ΔSRs (+20.0, +2.5, +12.5 pp here) with the seed as the unit: t over 2 df, far from p < 0.05
+    deltas = [float(r[5].split(" [")[0]) / 100 for r in rows[1:4]]
+    t = stats.seed_level_test(deltas)
+    assert pooled[9] == f"{t.p:.3f} (t {t.t:.2f}, 2 df)" and float(pooled[7]) < 0.05 < t.p
     assert rows[4][5].startswith("-5.0 [")                     # mappo lost episodes 12..15 of S11: 4 of 80
 
 

@@ -182,3 +182,15 @@ def test_performance_profile():
     prof = stats.performance_profile([[0.5, 1.0], [0.75, 0.25]], taus)
     assert prof.tolist() == [1.0, 0.75, 0.5, 0.25]
     assert np.all(np.diff(stats.performance_profile(np.random.default_rng(0).random(50), np.linspace(0, 1, 21))) <= 0)
+
+
+def test_the_seed_level_test_takes_the_seed_as_the_unit():
+    t = stats.seed_level_test([0.053, -0.005, 0.009])            # happo's three seeds on 100k test-id
+    assert (t.df, round(t.mean, 3)) == (2, 0.019) and t.std == pytest.approx(0.0303, abs=1e-4)
+    assert t.t == pytest.approx(t.mean / (t.std / 3 ** 0.5)) and 0.3 < t.p < 0.5
+    big = stats.seed_level_test([0.10, 0.11, 0.09, 0.10, 0.12])   # five seeds, all +10 pp or so: shown
+    assert big.p < 1e-4 and big.df == 4
+    alike = stats.seed_level_test([0.05, 0.05])
+    assert alike.std == 0 and alike.p != alike.p                 # no spread: no test (nan), not p = 0
+    with pytest.raises(ValueError, match="two or more seeds"):
+        stats.seed_level_test([0.05])
