@@ -25,8 +25,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from hrc_bench.errors import ResultFileError
 from hrc_bench.evaluation import stats
 
@@ -163,8 +161,8 @@ def compare(a_path, b_paths, by_scenario: bool = True) -> list[Comparison]:
                 raise ResultFileError(f"{a_path} against {bp}: the pooled records do not cover the same scenarios")
             poi = stats.probability_of_improvement([_scenario_srs(ps, sids, 0) for ps in per_seed],
                                                    [_scenario_srs(per_seed[0], sids, 1)])
-            seed_test = stats.seed_level_test([np.mean([stats.succeeded(x) for x, _ in ps])
-                                               - np.mean([stats.succeeded(y) for _, y in ps]) for ps in per_seed])
+            seed_test = stats.seed_level_test([(o := stats.paired_outcomes(ps, interval=False)).sr_a - o.sr_b
+                                               for ps in per_seed])
         out.append(Comparison(
             sa, sb, _counts(po), stats.wilson_interval(po.wins_a, po.mc.n), stats.wilson_interval(po.wins_b, po.mc.n),
             po.delta, po.mc.p, float("nan"), same_behaviour(sa.behaviour_digest, sb.behaviour_digest), per, poi,

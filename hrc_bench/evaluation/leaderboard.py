@@ -536,8 +536,7 @@ SEED_PAIRS_NOTE = ("Every pair of one agent's training seeds on the episodes bot
 
 
 def _wins_cell(wins: int, n: int) -> str:
-    lo, hi = stats.wilson_interval(wins, n)
-    return f"{100 * wins / n:.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"
+    return _pp_ci((wins / n, *stats.wilson_interval(wins, n)))
 
 
 def seed_pair_cells(pairs: list[SeedPair]) -> list[list[str]]:
