@@ -12,7 +12,11 @@ session stops each unfinished run is parked, and committed:
 ``park`` copies, for every run folder under SRC, what continuing it needs and nothing the run can rebuild:
 
 * every file of the run (config.json, DONE, the TensorBoard log, export.pt, the curve's and the evaluations'
-  run folders with their episode logs), except
+  run folders with their episode logs), the learning-curve milestones among ``checkpoints/iter_*.pt`` as
+  evaluation-only copies (common/trainer.py ``export_policy``: actors, config and step counter, about a fifth
+  of a training checkpoint; ``hrc-bench curve`` evaluates them as it does the originals, and nothing resumes
+  training from them), and, for a DONE run without ``export.pt`` yet, the export of its ``checkpoint_last.pt``
+  as ``export.pt`` (what scripts/track_runs.sh would make from it; the restored run evaluates that file), except
 * the periodic ``checkpoints/iter_*.pt`` that are not a learning-curve milestone (``hrc-bench curve`` evaluates
   only the first checkpoint at or past 25/50/75/100 % of the budget: agents/cli_curve.py ``milestones``), and
   the milestones whose curve point is finished (listed in ``curve/curve.json`` with its ``result.json``:
@@ -67,6 +71,8 @@ def keep(run: Path) -> list[Path]:
 def park(src: Path, log=print) -> list[Path]:
     """Park every run folder directly under ``src`` (one holding a config.json), or ``src`` alone when it is
     a run folder itself; returns the parked folders."""
+    from hrc_bench_agents.common.trainer import export_policy
+
     parked = []
     is_run = lambda p: (p / "config.json").is_file()
     runs = [src] if is_run(src) else sorted(p for p in src.iterdir() if is_run(p))
@@ -77,7 +83,13 @@ def park(src: Path, log=print) -> list[Path]:
         files = keep(run)
         for rel in files:
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(run / rel, tmp / rel)
+            if rel.parts[0] == "checkpoints":
+                export_policy(run / rel, tmp / rel)
+            else:
+                shutil.copy2(run / rel, tmp / rel)
+        if (run / "DONE").exists() and not (run / "export.pt").exists() and (run / "checkpoint_last.pt").exists():
+            export_policy(run / "checkpoint_last.pt", tmp / "export.pt")
+            files.append(Path("export.pt"))
         shutil.rmtree(dst, ignore_errors=True)
         tmp.rename(dst)
         size = sum((dst / rel).stat().st_size for rel in files)

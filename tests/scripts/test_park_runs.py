@@ -33,7 +33,9 @@ def fake_run(run: Path, last_iter: int, total: int = 10_240, batch: int = 512, d
     if done and its[-1] != last_iter:
         its.append(last_iter)
     for i in its:
-        state = {"format": FORMAT, "agent": "happo", "iteration": i, "global_step": i * batch, "w": torch.ones(3) * i}
+        state = {"format": FORMAT, "agent": "happo", "id": "happo-v0", "controls": ["g1", "human"], "config_json": "{}",
+                 "actors": {"g1": {"w": torch.ones(3) * i}}, "iteration": i, "global_step": i * batch,
+                 "critic": torch.zeros(1000), "optimizer": {"lr": 1e-3}}
         (run / "checkpoints").mkdir(exist_ok=True)
         torch.save(state, run / "checkpoints" / f"iter_{i:06d}.pt")
         torch.save(state, run / "checkpoint_last.pt")
@@ -59,6 +61,40 @@ def test_park_keeps_milestones_last_checkpoint_logs_and_evaluations_and_nothing_
     assert got == ["checkpoint_last.pt", "checkpoints/iter_000005.pt", "checkpoints/iter_000010.pt",
                    "config.json", "eval/test-id/episodes.jsonl", "tb/events.out.tfevents.1"]
     assert load_checkpoint(dst / "checkpoint_last.pt")["iteration"] == 12
+    assert "optimizer" in load_checkpoint(dst / "checkpoint_last.pt")            # it resumes training
+
+
+def test_milestones_park_as_evaluation_only_copies_that_the_curve_reads_as_the_originals(tmp_path, parked):
+    from hrc_bench_agents.cli_curve import milestones
+
+    run = tmp_path / "runs" / "track100k" / "happo-s0"
+    fake_run(run, last_iter=13)
+    park_runs.park(run.parent, log=lambda *_: None)
+    dst = parked / "track100k" / "happo-s0"
+    for it in (5, 10):
+        full, slim = (load_checkpoint(d / "checkpoints" / f"iter_{it:06d}.pt") for d in (run, dst))
+        assert "optimizer" not in slim and "critic" not in slim
+        assert torch.equal(slim["actors"]["g1"]["w"], full["actors"]["g1"]["w"])
+    _, orig, _ = milestones(run)
+    _, back, missing = milestones(dst)
+    assert [(p["fraction"], p["iteration"], p["global_step"]) for p in back] == [
+        (p["fraction"], p["iteration"], p["global_step"]) for p in orig] == [(0.25, 5, 2560), (0.5, 10, 5120)]
+    assert missing == [0.75, 1.0]
+    before = (dst / "checkpoints" / "iter_000005.pt").read_bytes()
+    park_runs.park(dst, log=lambda *_: None)                  # parking a restored run again: same bytes
+    assert (dst / "checkpoints" / "iter_000005.pt").read_bytes() == before
+
+
+def test_a_done_run_parked_before_its_export_parks_the_export_track_runs_would_make(tmp_path, parked):
+    from hrc_bench_agents.common.trainer import export_policy
+
+    run = tmp_path / "runs" / "track100k" / "happo-s2"
+    fake_run(run, last_iter=20, done=True)
+    park_runs.park(run.parent, log=lambda *_: None)
+    dst = parked / "track100k" / "happo-s2"
+    assert not (dst / "checkpoint_last.pt").exists() and load_checkpoint(dst / "export.pt")["iteration"] == 20
+    export_policy(run / "checkpoint_last.pt", run / "export.pt")      # what the original clone makes later
+    assert (run / "export.pt").read_bytes() == (dst / "export.pt").read_bytes()
 
 
 def test_a_done_run_parks_without_checkpoint_last_and_parking_again_replaces_the_copy(tmp_path, parked):
