@@ -22,7 +22,10 @@ session stops each unfinished run is parked, and committed:
   the milestones whose curve point is finished (listed in ``curve/curve.json`` with its ``result.json``:
   ``hrc-bench curve`` then scores it from that record; a DONE run with its whole curve parks no checkpoint),
 * ``checkpoint_last.pt`` once the run is DONE (it is then a copy of the 100 % milestone), and
-* an evaluation's ``.writer`` lock and any ``*.tmp`` file (a write in progress).
+* an evaluation's ``.writer`` lock and any ``*.tmp`` file (a write in progress), and
+* an unfinished curve point's folder whose lock names the original training checkpoint (``stale_points``):
+  its milestone parks as an evaluation-only copy, another file with another SHA-256, against which
+  ``hrc-bench curve`` refuses to resume that folder; the point starts again from its first episode.
 
 The parked copy replaces the one parked before. ``restore RUN`` copies ``agents/checkpoints/parked/trackTRACK/
 NAME`` to a run folder RUN that does not exist yet; scripts/track_runs.sh calls it for each run it is given, so
@@ -34,6 +37,7 @@ TRACK/AGENT-sSEED.pt, its records submitted, its curve under docs/curves/), ``dr
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import sys
 from pathlib import Path
@@ -68,6 +72,28 @@ def keep(run: Path) -> list[Path]:
     return out
 
 
+def stale_points(run: Path, tmp: Path) -> list[Path]:
+    """The unfinished curve points of ``run`` (paths relative to it) whose folder, as copied into ``tmp``, names
+    another checkpoint SHA-256 than the parked copy of its milestone: a point begun from an original training
+    checkpoint, whose evaluation-only copy is another file, so ``hrc-bench curve`` could not resume it."""
+    from hrc_bench.evaluation.runner import file_sha256
+    from hrc_bench_agents.cli_curve import milestones, point_dir
+
+    out = []
+    for p in milestones(run)[1]:
+        if "result" in p:
+            continue
+        rel = point_dir(run, p["iteration"]).relative_to(run)
+        ck = tmp / "checkpoints" / Path(p["checkpoint"]).name
+        try:
+            held = json.loads((tmp / rel / "run.json").read_text()).get("checkpoint_sha256")
+        except (OSError, json.JSONDecodeError):
+            held = None
+        if (tmp / rel).is_dir() and (held is None or not ck.is_file() or held != file_sha256(ck)):
+            out.append(rel)
+    return out
+
+
 def park(src: Path, log=print) -> list[Path]:
     """Park every run folder directly under ``src`` (one holding a config.json), or ``src`` alone when it is
     a run folder itself; returns the parked folders."""
@@ -87,6 +113,11 @@ def park(src: Path, log=print) -> list[Path]:
                 export_policy(run / rel, tmp / rel)
             else:
                 shutil.copy2(run / rel, tmp / rel)
+        for rel in stale_points(run, tmp):
+            shutil.rmtree(tmp / rel)
+            files = [f for f in files if rel not in f.parents]
+            log(f"{run}: {rel} started from a checkpoint that parks as an evaluation-only copy (another SHA-256); "
+                f"that curve point starts again when the run is restored")
         if (run / "DONE").exists() and not (run / "export.pt").exists() and (run / "checkpoint_last.pt").exists():
             export_policy(run / "checkpoint_last.pt", tmp / "export.pt")
             files.append(Path("export.pt"))

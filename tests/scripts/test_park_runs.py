@@ -128,6 +128,30 @@ def test_a_milestone_whose_curve_point_is_finished_is_not_parked(tmp_path, parke
     assert (dst / "curve" / "iter_000020" / "result.json").is_file() and (dst / "curve" / "curve.json").is_file()
 
 
+def test_an_unfinished_curve_point_begun_from_the_original_checkpoint_starts_again(tmp_path, parked):
+    from hrc_bench.evaluation.runner import file_sha256
+
+    run = tmp_path / "runs" / "track100k" / "hatrpo-s0"
+    fake_run(run, last_iter=20, done=True)
+    point = run / "curve" / "iter_000005"                # 25 %: 12 episodes in, begun from the original file
+    point.mkdir(parents=True)
+    (point / "run.json").write_text(json.dumps({"checkpoint_sha256": file_sha256(run / "checkpoints" / "iter_000005.pt")}))
+    (point / "episodes.jsonl").write_text('{"episode": 0}\n' * 12)
+    park_runs.park(run, log=lambda *_: None)
+    dst = parked / "track100k" / "hatrpo-s0"
+    assert not (dst / "curve" / "iter_000005").exists()                 # it could not resume against the copy
+    assert (dst / "checkpoints" / "iter_000005.pt").is_file()           # which the curve evaluates instead
+
+    back = tmp_path / "clone" / "runs" / "track100k" / "hatrpo-s0"      # restored, its point begun again
+    park_runs.restore(back, log=lambda *_: None)
+    (back / "curve" / "iter_000005").mkdir(parents=True)
+    (back / "curve" / "iter_000005" / "run.json").write_text(json.dumps(
+        {"checkpoint_sha256": file_sha256(back / "checkpoints" / "iter_000005.pt")}))
+    (back / "curve" / "iter_000005" / "episodes.jsonl").write_text('{"episode": 0}\n' * 3)
+    park_runs.park(back, log=lambda *_: None)                            # parked again: this point resumes
+    assert (dst / "curve" / "iter_000005" / "episodes.jsonl").read_text() == '{"episode": 0}\n' * 3
+
+
 def test_a_run_folder_given_alone_parks_that_run_and_no_other(tmp_path, parked):
     runs = tmp_path / "runs" / "track100k"
     fake_run(runs / "happo-s0", last_iter=20, done=True)      # landed: must not come back by a park of s1
