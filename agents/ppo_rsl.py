@@ -34,6 +34,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 from torch import nn
 
+from hrc_bench.env.timing import HostProbe
 from hrc_bench_agents.common.config import TrainConfig
 from hrc_bench_agents.common.policy_agent import PolicyAgent, with_shipped_checkpoints
 from hrc_bench_agents.common.rollout import EpisodeStats, VecMultiAgentEnv, make_vec_env
@@ -162,6 +163,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
         log = open(out / "rsl_rl.log", "a")
         (out / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2))
     bar, writer = None, TBWriter(out)   # our per-iteration figures (training SR) beside rsl-rl's own tags
+    probe = HostProbe()                 # the host's speed, as in the shared trainer
     try:
         with contextlib.redirect_stdout(log or io.StringIO()):   # rsl-rl prints its reports
             runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(out / "tb") if out else None, device="cpu")
@@ -190,7 +192,8 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
             info = {f"g1/{k}": v for k, v in losses.items()}
             info["g1/policy_loss"] = losses["surrogate"] - cfg.entropy_coef * losses["entropy"]
             info.update(env.stats.pop())
-            info.update({"train/lr": alg.learning_rate, "train/iteration": result.iteration})
+            info.update({"train/lr": alg.learning_rate, "train/iteration": result.iteration,
+                         "perf/host_probe_us": probe.measure()})
             result.history.append(dict(info, global_step=result.global_step))
             writer.log(info, result.global_step)
             if bar is not None:
@@ -211,6 +214,7 @@ def train(cfg: TrainConfig, env_fns, out_dir=None, resume=None, progress=True) -
             bar.close()
         if log is not None:
             log.close()
+        probe.close()
         writer.close()
         vec.close()
     return result

@@ -24,6 +24,7 @@ from typing import Callable
 import numpy as np
 import torch
 
+from hrc_bench.env.timing import HostProbe
 from hrc_bench.errors import HRCError
 
 from .buffer import RolloutBuffer
@@ -157,6 +158,7 @@ def run_training(algo_cls, name: str, cfg: TrainConfig, env_fns: list[Callable],
         vec.close()
         raise HRCError(f"the envs expose agents {tuple(vec.agents)} but the config trains {tuple(cfg.learners)}")
     writer = TBWriter(out)
+    probe = HostProbe()                 # the host's speed, logged beside perf/collect_s (rates hours apart)
     scripted = {"human": range(cfg.scripted_partner_envs)} if cfg.scripted_partner_envs else None
     buf = RolloutBuffer(cfg.rollout_steps, vec.num_envs, algo.agents, algo.obs_dim, algo.act_dim, algo.heads,
                         inactive=scripted)
@@ -188,6 +190,7 @@ def run_training(algo_cls, name: str, cfg: TrainConfig, env_fns: list[Callable],
             t1 = time.perf_counter()
             info = algo.update(buf)
             t2 = time.perf_counter()
+            info["perf/host_probe_us"] = probe.measure()
             result.global_step += cfg.batch_size
             result.iteration += 1
             info.update(stats.pop())
@@ -208,6 +211,7 @@ def run_training(algo_cls, name: str, cfg: TrainConfig, env_fns: list[Callable],
     finally:
         if bar is not None:
             bar.close()
+        probe.close()
         writer.close()
         vec.close()
     return result

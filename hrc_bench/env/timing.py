@@ -26,6 +26,8 @@ import time
 from contextlib import contextmanager
 from typing import Protocol
 
+import numpy as np
+
 SECTIONS = ("physics", "controller", "partner", "sensing", "cognition")
 RESET_SECTIONS = ("reset_build", "reset_place", "reset_settle")
 clock = time.perf_counter
@@ -71,3 +73,65 @@ def timed(timers: Timers | None, section: str):
         yield
     finally:
         timers.add(section, clock() - t0)
+
+
+class HostProbe:
+    """A fixed physics workload, timed on demand: how fast this host steps PyBullet at the moment.
+
+    A private DIRECT client holds a ground plane and ``boxes`` unit-mass 0.2 m cubes stacked in two layers,
+    never put to sleep; :meth:`measure` restores that scene to the state saved after it settled, steps it
+    ``steps`` times and returns the median step [µs]. The workload is the same at every call, so a change from
+    one call to the next is the host's (its clock, whatever else runs on its cores), not the work's: a training
+    run logs it once per iteration between update and collection, while its workers are idle
+    (``perf/host_probe_us``, beside ``perf/collect_s``), so that rates measured hours apart can be compared.
+    It draws no random numbers and touches no other client. ~40 ms a call here (200 steps of ~200 µs, idle host).
+    """
+
+    def __init__(self, boxes: int = 16, steps: int = 200):
+        import pybullet as p
+
+        if boxes < 1 or steps < 1:
+            raise ValueError(f"HostProbe needs boxes >= 1 and steps >= 1, got boxes={boxes}, steps={steps}")
+        self._p, self.steps = p, int(steps)
+        self._client = p.connect(p.DIRECT)
+        c = self._client
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+        p.createMultiBody(0.0, p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c), physicsClientId=c)
+        cube = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.1, 0.1, 0.1], physicsClientId=c)
+        per_layer = (boxes + 1) // 2
+        side = int(np.ceil(np.sqrt(per_layer)))
+        for i in range(boxes):
+            layer, k = divmod(i, per_layer)
+            body = p.createMultiBody(1.0, cube, basePosition=[0.25 * (k % side), 0.25 * (k // side),
+                                                              0.1 + 0.2 * layer], physicsClientId=c)
+            p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
+        for _ in range(240):                           # settle once; every measurement starts from here
+            p.stepSimulation(physicsClientId=c)
+        self._state = p.saveState(physicsClientId=c)
+
+    def measure(self) -> float:
+        """Median wall time [µs] of one ``stepSimulation`` of the fixed scene over ``steps`` steps."""
+        if self._client is None:
+            raise RuntimeError("HostProbe.measure() after close()")
+        p, c = self._p, self._client
+        p.restoreState(stateId=self._state, physicsClientId=c)
+        times = np.empty(self.steps)
+        for i in range(self.steps):
+            t0 = clock()
+            p.stepSimulation(physicsClientId=c)
+            times[i] = clock() - t0
+        return float(np.median(times)) * 1e6
+
+    def state(self) -> np.ndarray:
+        """Positions [m] of the boxes, (boxes, 3), world frame: what the last measurement left."""
+        if self._client is None:
+            raise RuntimeError("HostProbe.state() after close()")
+        p, c = self._p, self._client
+        return np.array([p.getBasePositionAndOrientation(b, physicsClientId=c)[0]
+                         for b in range(1, p.getNumBodies(physicsClientId=c))])
+
+    def close(self) -> None:
+        """Disconnect the private client; idempotent."""
+        if self._client is not None:
+            self._p.disconnect(physicsClientId=self._client)
+            self._client = None

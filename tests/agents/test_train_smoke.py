@@ -25,6 +25,8 @@ def test_agent_trains_and_improves(name, tiny_cfg, tmp_path):
     losses = [h["g1/policy_loss"] for h in res.history]
     assert np.std(losses) > 0
     rets = [h["episode/return"] for h in res.history]
+    probes = [h["perf/host_probe_us"] for h in res.history]     # the host's speed, once per iteration
+    assert len(probes) == res.iteration and all(np.isfinite(probes)) and min(probes) > 0
     assert np.mean(rets[-3:]) > np.mean(rets[:3]) + 0.5, rets
     assert (tmp_path / "checkpoint_last.pt").exists()
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator

@@ -31,3 +31,26 @@ def test_a_step_reports_each_section_and_behaves_the_same():
     finally:
         timed.close()
         plain.close()
+
+
+def test_the_host_probe_times_the_same_work_every_call_and_refuses_after_close():
+    import pytest
+
+    from hrc_bench.env.timing import HostProbe
+
+    probe = HostProbe(boxes=4, steps=20)
+    try:
+        first = probe.measure()
+        after_first = probe.state()
+        second = probe.measure()
+        assert np.isfinite(first) and first > 0 and np.isfinite(second) and second > 0
+        assert after_first.shape == (4, 3)
+        assert np.array_equal(probe.state(), after_first)       # restored, then the same 20 steps again
+        assert np.all(after_first[:, 2] > 0.05)                 # the cubes rest on the plane, not through it
+    finally:
+        probe.close()
+    probe.close()                                                # idempotent
+    with pytest.raises(RuntimeError, match="after close"):
+        probe.measure()
+    with pytest.raises(ValueError, match="boxes >= 1"):
+        HostProbe(boxes=0)
