@@ -172,13 +172,16 @@ def curve(run: str | Path, episodes: int = 7, workers: int = 2, baseline: str | 
 
 def point_episodes(source: str | Path, pt: dict) -> list[dict]:
     """The episodes of one curve point: from a gathered curve's folder (``iter_NNNNNN.json`` beside its
-    curve.json, docs/curves/*/) or from a run's ``RUN/curve/iter_NNNNNN/result.json``."""
+    curve.json, docs/curves/*/) or from a run's ``RUN/curve/iter_NNNNNN/result.json`` (``source`` the run
+    folder, or its ``curve/curve.json``)."""
     from hrc_bench.errors import HRCError
     from hrc_bench.evaluation.records import load
 
     src = Path(source)
     folder = src.parent if src.is_file() else src
-    for path in (folder / f"iter_{pt['iteration']:06d}.json", point_dir(src, pt["iteration"]) / "result.json"):
+    name = f"iter_{pt['iteration']:06d}"
+    for path in (folder / f"{name}.json", folder / name / "result.json",
+                 point_dir(src, pt["iteration"]) / "result.json"):
         if path.is_file():
             return load(path)["episodes"]
     raise HRCError(f"{source}: no record of the point at iteration {pt['iteration']} (looked for {path.name} and "

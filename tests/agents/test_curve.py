@@ -109,6 +109,8 @@ def test_a_gathered_curve_is_read_not_evaluated_and_drawn(tiny_cfg, tmp_path, mo
     capsys.readouterr()
     assert cli.main(["curve", str(kept), "--trend", "--no-progress"]) == 0
     assert "ppo trend over 1 run(s)" in capsys.readouterr().out
+    assert cli.main(["curve", str(run / "curve" / "curve.json"), "--trend", "--no-progress"]) == 0  # in its run
+    assert "ppo trend over 1 run(s)" in capsys.readouterr().out
     (kept / "curve.json").write_text(json.dumps({"format": "something-else"}))
     with pytest.raises(HRCError, match="not a hrc-bench-curve/1 document"):
         cli_curve.gathered(kept)
