@@ -11,7 +11,12 @@
 #   2. `hrc-bench submit`s the three evaluation records (submit validates them: complete, eval profile, clean
 #      checkout);
 #   3. gathers the learning curve into docs/curves/trackTRACK-NAME/ (curve.json and each checkpoint's
-#      result.json as iter_NNNNNN.json), which `hrc-bench curve` and the figures read without evaluating.
+#      result.json as iter_NNNNNN.json), which `hrc-bench curve` and the figures read without evaluating;
+#   4. keeps the training log in its training/ subfolder (RUN/config.json and RUN/tb/, ~0.3 MB; not beside
+#      curve.json, where a config.json would make `hrc-bench curve` read the folder as a run), so the
+#      per-iteration training figures (return, success beside scripted and learned partners, perf/*,
+#      perf/host_probe_us) outlive the run folder:
+#      `python scripts/plot_learning_curves.py docs/curves/trackTRACK-NAME/training --table`.
 # It commits nothing: look at `git status`, run `hrc-bench leaderboard`, then commit.
 set -euo pipefail
 run="${1:?usage: scripts/land_run.sh RUN_FOLDER}"
@@ -49,3 +54,12 @@ for it in "$run"/curve/iter_*/; do
     [[ -f "$it/result.json" ]] && cp "$it/result.json" "$curves/$(basename "$it").json"
 done
 echo "curve       $curves/ ($(ls "$curves" | wc -l) files)"
+if [[ -d "$run/tb" ]]; then
+    rm -rf "$curves/training"
+    mkdir -p "$curves/training"
+    cp "$run/config.json" "$curves/training/config.json"
+    cp -r "$run/tb" "$curves/training/tb"
+    echo "training    $curves/training/ (config.json, $(ls "$curves/training/tb" | wc -l) event files)"
+else
+    echo "training    no $run/tb: the training log is not kept" >&2
+fi

@@ -1,0 +1,35 @@
+"""scripts/plot_learning_curves.py --table on a landed run's training log (docs/curves/NAME/training)."""
+import importlib.util
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("plot_learning_curves", ROOT / "scripts" / "plot_learning_curves.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_table_reads_a_landed_training_log_with_success_apart_by_partner(tmp_path):
+    from torch.utils.tensorboard import SummaryWriter
+    log = tmp_path / "docs/curves/track100k-pcgrad-mix-s0/training"
+    (log / "tb").mkdir(parents=True)
+    (log / "config.json").write_text(json.dumps({"agent": "pcgrad", "seed": 3}))
+    w = SummaryWriter(str(log / "tb"))
+    for i in range(30):                       # the last 20 iterations: scripted 0.5, learned 1.0, all 0.75
+        step = 512 * (i + 1)
+        for tag, v in (("episode/return", 20.0), ("episode/success_rate", 0.75 if i >= 10 else 0.0),
+                       ("episode/success_rate/scripted_partner", 0.5 if i >= 10 else 0.0),
+                       ("episode/success_rate/learned_human", 1.0 if i >= 10 else 0.0),
+                       ("perf/collect_s", 25.0), ("perf/update_s", 2.0), ("perf/steps_per_s", 19.0),
+                       ("perf/host_probe_us", 160.0 + i % 3)):
+            w.add_scalar(tag, v, step)
+    w.close()
+    row = _script().run_table([str(log)]).splitlines()[-1]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[:4] == ["track100k-pcgrad-mix-s0", "pcgrad", "3", "15,360"]
+    assert cells[5:9] == ["19.0", "25.0", "2.0", "161"]
+    assert cells[9] == "75.0 % / 50.0 % / 100.0 %"
