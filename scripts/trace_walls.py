@@ -1,0 +1,63 @@
+"""Which body met a wall, and where: re-simulate replays and print the wall-contact force per body per step.
+
+    hrc-bench evaluate --agent crossplay --checkpoint G.pt,H.pt --protocol v2 --split test-id \\
+        --scenarios S33 --episodes 7 --replays --out runs/trace/ippo__ippo
+    python scripts/trace_walls.py runs/trace/ippo__ippo/replays/*.json.gz [--all]
+
+A `collision` failure (hrc_bench/task/transport.py) is the mean wall-contact normal force of the object, the
+G1 or the human above `TaskConfig.collision_force_n` over one policy step; the record says only that one
+happened. This replays each file through `hrc_bench.evaluation.replay.replay` (so it also checks the episode
+reproduces bit for bit) with an env that logs, after every step, the wall force of each body [N] and the
+base positions (x, y) [m, world frame] of the object, the G1 and the human. It prints, per episode, the
+outcome and the first step with any wall contact and, for the last steps (all with --all), one line each.
+"""
+import argparse
+import sys
+
+
+def traced_factory(log: list):
+    """The replay's env seam: the real env, whose every step appends ``(wall_force, poses)`` to ``log``."""
+    from hrc_bench.evaluation.episode import default_env_factory
+
+    def factory(spec, **kw):
+        env = default_env_factory(spec, **kw)
+        step = env.step
+
+        def logged_step(*args, **kwargs):
+            out = step(*args, **kwargs)
+            log.append((dict(env.core.readings.wall_force), {b: tuple(p[:2]) for b, p in env.poses().items()}))
+            return out
+
+        env.step = logged_step
+        return env
+
+    return factory
+
+
+def main(argv=None) -> int:
+    from hrc_bench.evaluation import replay as rp
+
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("replays", nargs="+", help="replay files (<run>/replays/<episode>.json.gz)")
+    ap.add_argument("--all", action="store_true", help="print every step, not only the last five")
+    ap.add_argument("--threshold", type=float, default=1.0, help="a contact is a wall force above this [N]")
+    a = ap.parse_args(argv)
+    worst = 0
+    for path in a.replays:
+        log: list = []
+        report = rp.replay(path, env_factory=traced_factory(log))
+        out = rp.read(path)["outcome"]
+        worst = max(worst, 0 if report.ok else 1)
+        first = next((k + 1 for k, (w, _) in enumerate(log) if max(w.values()) > a.threshold), None)
+        print(f"== {path}: {'success' if out['success'] else out['failure']} after {out['steps']} steps; "
+              f"first wall contact > {a.threshold:g} N at step {first}; {report.verdict().splitlines()[0]}")
+        for k, (w, poses) in enumerate(log):
+            if a.all or k >= len(log) - 5:
+                forces = "  ".join(f"{b} {w[b]:7.1f} N" for b in ("object", "g1", "human"))
+                where = "  ".join(f"{b} ({x:+.2f}, {y:+.2f})" for b, (x, y) in poses.items())
+                print(f"  step {k + 1:3d}  {forces}   {where}")
+    return worst
+
+
+if __name__ == "__main__":
+    sys.exit(main())
