@@ -1,16 +1,12 @@
 """scripts/plot_learning_curves.py --table on a landed run's training log (docs/curves/NAME/training)."""
-import importlib.util
 import json
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "scripts"))
 
-
-def _script():
-    spec = importlib.util.spec_from_file_location("plot_learning_curves", ROOT / "scripts" / "plot_learning_curves.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+import plot_learning_curves as script  # noqa: E402
 
 
 def test_the_table_reads_a_landed_training_log_with_success_apart_by_partner(tmp_path):
@@ -28,7 +24,7 @@ def test_the_table_reads_a_landed_training_log_with_success_apart_by_partner(tmp
                        ("perf/host_probe_us", 160.0 + i % 3)):
             w.add_scalar(tag, v, step)
     w.close()
-    row = _script().run_table([str(log)]).splitlines()[-1]
+    row = script.run_table([str(log)]).splitlines()[-1]
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[:4] == ["track100k-pcgrad-mix-s0", "pcgrad", "3", "15,360"]
     assert cells[5:9] == ["19.0", "25.0", "2.0", "161"]

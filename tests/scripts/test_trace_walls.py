@@ -1,16 +1,13 @@
 """scripts/trace_walls.py on the committed S33 collision replay: it names the body that met the wall."""
-import importlib.util
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import trace_walls as script  # noqa: E402
+
 COMMITTED = ROOT / "tests" / "data" / "replays" / "00000_HRC-S33-v0_drifter-test-0.json.gz"
-
-
-def _script():
-    spec = importlib.util.spec_from_file_location("trace_walls", ROOT / "scripts" / "trace_walls.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def test_the_collision_replay_shows_a_wall_force_above_the_limit_on_its_last_step(capsys):
@@ -18,13 +15,13 @@ def test_the_collision_replay_shows_a_wall_force_above_the_limit_on_its_last_ste
     from hrc_bench.evaluation import replay as rp
     limit = EnvConfig().collision_force_n                       # the replay's env: the default config
     log: list = []
-    report = rp.replay(COMMITTED, env_factory=_script().traced_factory(log))
+    report = rp.replay(COMMITTED, env_factory=script.traced_factory(log))
     assert report.ok or report.other_platform
     assert len(log) == 15                                        # one entry per policy step the episode played
     walls, poses = log[-1]
     assert set(walls) == {"object", "g1", "human"} and set(poses) == {"object", "g1", "human"}
     assert max(walls.values()) > limit  # what made it a collision
     assert all(max(w.values()) <= limit for w, _ in log[:-1])
-    assert _script().main([str(COMMITTED)]) in (0, 1)
+    assert script.main([str(COMMITTED)]) in (0, 1)
     out = capsys.readouterr().out
     assert "collision after 15 steps; first wall contact > 1 N at step 14" in out and "step  15" in out
