@@ -53,7 +53,7 @@ for it in "$run"/curve/iter_*/; do
     it="${it%/}"
     [[ -f "$it/result.json" ]] && cp "$it/result.json" "$curves/$(basename "$it").json"
 done
-echo "curve       $curves/ ($(ls "$curves" | wc -l) files)"
+echo "curve       $curves/ ($(ls "$curves"/*.json | wc -l) files)"
 if [[ -d "$run/tb" ]]; then
     rm -rf "$curves/training"
     mkdir -p "$curves/training"

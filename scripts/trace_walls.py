@@ -5,7 +5,7 @@
     python scripts/trace_walls.py runs/trace/ippo__ippo/replays/*.json.gz [--all]
 
 A `collision` failure (hrc_bench/task/transport.py) is the mean wall-contact normal force of the object, the
-G1 or the human above `TaskConfig.collision_force_n` over one policy step; the record says only that one
+G1 or the human above `EnvConfig.collision_force_n` (hrc_bench/env/config.py) over one policy step; the record says only that one
 happened. This replays each file through `hrc_bench.evaluation.replay.replay` (so it also checks the episode
 reproduces bit for bit) with an env that logs, after every step, the wall force of each body [N] and the
 base positions (x, y) [m, world frame] of the object, the G1 and the human. It prints, per episode, the
@@ -53,7 +53,7 @@ def main(argv=None) -> int:
               f"first wall contact > {a.threshold:g} N at step {first}; {report.verdict().splitlines()[0]}")
         for k, (w, poses) in enumerate(log):
             if a.all or k >= len(log) - 5:
-                forces = "  ".join(f"{b} {w[b]:7.1f} N" for b in ("object", "g1", "human"))
+                forces = "  ".join(f"{b} {f:7.1f} N" for b, f in w.items())
                 where = "  ".join(f"{b} ({x:+.2f}, {y:+.2f})" for b, (x, y) in poses.items())
                 print(f"  step {k + 1:3d}  {forces}   {where}")
     return worst
