@@ -25,3 +25,14 @@ def test_the_collision_replay_shows_a_wall_force_above_the_limit_on_its_last_ste
     assert script.main([str(COMMITTED)]) in (0, 1)
     out = capsys.readouterr().out
     assert "collision after 15 steps; first wall contact > 1 N at step 14" in out and "step  15" in out
+
+
+def test_summary_prints_one_line_per_episode_with_its_first_contact_and_peak(capsys):
+    from hrc_bench.env.config import EnvConfig
+    assert script.main(["--summary", str(COMMITTED)]) in (0, 1)
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip()]
+    assert len(lines) == 1
+    line = lines[0]
+    assert line.startswith(COMMITTED.name) and "collision  15 steps" in line and "first contact  14" in line
+    peak = float(line.split("peak")[1].split("N")[0])
+    assert peak > EnvConfig().collision_force_n and "(object)" in line   # the board, as in the step trace
