@@ -16,6 +16,13 @@ outcome and the first step with any wall contact and, for the last steps (all wi
 prints one line per episode instead (what two agents' runs on the same manifest block are compared by, episode
 against episode): the outcome, the first step with a wall contact, the largest wall force over the episode and
 the body that had it, and the base positions at that first contact.
+
+    python scripts/trace_walls.py runs/A/replays/*.json.gz --versus runs/B/replays [--steps 10,12,14,15,16]
+
+pairs each of A's episodes with B's episode of the same file name (the same manifest entry: same scenario,
+partner and seed) and prints, per pair of outcomes (A's, B's), how far apart the two runs' bodies are at those
+policy steps: the mean offset A − B in x and y [cm] of each body's base over the pairs that lasted that long,
+and the range of the y offsets. It is how one agent's path is told from another's on the same episodes.
 """
 import argparse
 import sys
@@ -51,6 +58,53 @@ def summary(log: list, threshold: float) -> dict:
             "poses": log[(first or len(log)) - 1][1] if log else {}}
 
 
+def offsets(pairs: list, steps: list) -> dict:
+    """Path offsets between paired runs. ``pairs``: ``(outcome_a, outcome_b, log_a, log_b)`` per episode pair,
+    logs as ``traced_factory`` writes them. Returns ``{(outcome_a, outcome_b): {"n": pairs, step: {body: (n,
+    mean dx, mean dy, min dy, max dy)}}}`` [m], A − B, over the pairs whose two episodes both reached ``step``."""
+    out: dict = {}
+    for oa, ob, la, lb in pairs:
+        cls = out.setdefault((oa, ob), {"n": 0})
+        cls["n"] += 1
+        for k in steps:
+            if len(la) < k or len(lb) < k:
+                continue
+            for body, (xa, ya) in la[k - 1][1].items():
+                xb, yb = lb[k - 1][1][body]
+                cls.setdefault(k, {}).setdefault(body, []).append((xa - xb, ya - yb))
+    for cls in out.values():
+        for k in steps:
+            for body, d in cls.get(k, {}).items():
+                dy = [v for _, v in d]
+                cls[k][body] = (len(d), sum(u for u, _ in d) / len(d), sum(dy) / len(d), min(dy), max(dy))
+    return out
+
+
+def _versus(paths: list, other: Path, steps: list) -> int:
+    from hrc_bench.evaluation import replay as rp
+    pairs, worst = [], 0
+    for path in paths:
+        twin = other / Path(path).name
+        if not twin.exists():
+            print(f"{Path(path).name}: no episode of that name in {other}, skipped", file=sys.stderr)
+            continue
+        row = []
+        for f in (path, twin):
+            log: list = []
+            worst = max(worst, 0 if rp.replay(f, env_factory=traced_factory(log)).ok else 1)
+            o = rp.read(f)["outcome"]
+            row.append(("success" if o["success"] else o["failure"], log))
+        pairs.append((row[0][0], row[1][0], row[0][1], row[1][1]))
+    for (oa, ob), cls in sorted(offsets(pairs, steps).items(), key=lambda kv: -kv[1]["n"]):
+        print(f"== A {oa}, B {ob}: {cls['n']} pairs")
+        for k in steps:
+            if k in cls:
+                print(f"  step {k:3d}  " + "  ".join(
+                    f"{b} dx {mx * 100:+5.1f} dy {my * 100:+5.1f} [{lo * 100:+5.1f}, {hi * 100:+5.1f}] cm (n {n})"
+                    for b, (n, mx, my, lo, hi) in cls[k].items()))
+    return worst
+
+
 def main(argv=None) -> int:
     from hrc_bench.evaluation import replay as rp
 
@@ -58,8 +112,12 @@ def main(argv=None) -> int:
     ap.add_argument("replays", nargs="+", help="replay files (<run>/replays/<episode>.json.gz)")
     ap.add_argument("--all", action="store_true", help="print every step, not only the last five")
     ap.add_argument("--summary", action="store_true", help="one line per episode (outcome, first contact, peak)")
+    ap.add_argument("--versus", type=Path, help="a folder of replays of the same episodes to pair with")
+    ap.add_argument("--steps", default="10,12,14,15,16", help="policy steps --versus compares at (comma-separated)")
     ap.add_argument("--threshold", type=float, default=1.0, help="a contact is a wall force above this [N]")
     a = ap.parse_args(argv)
+    if a.versus:
+        return _versus(a.replays, a.versus, [int(k) for k in a.steps.split(",")])
     worst = 0
     for path in a.replays:
         log: list = []
