@@ -80,21 +80,26 @@ def offsets(pairs: list, steps: list) -> dict:
     return out
 
 
-def _versus(paths: list, other: Path, steps: list) -> int:
+def _traced(path) -> tuple:
+    """Replay one file through the traced env: ``(report, outcome name, steps, log)``; the outcome name is
+    "success" or the failure cause."""
     from hrc_bench.evaluation import replay as rp
+    log: list = []
+    report = rp.replay(path, env_factory=traced_factory(log))
+    out = rp.read(path)["outcome"]
+    return report, "success" if out["success"] else out["failure"], out["steps"], log
+
+
+def _versus(paths: list, other: Path, steps: list) -> int:
     pairs, worst = [], 0
     for path in paths:
         twin = other / Path(path).name
         if not twin.exists():
             print(f"{Path(path).name}: no episode of that name in {other}, skipped", file=sys.stderr)
             continue
-        row = []
-        for f in (path, twin):
-            log: list = []
-            worst = max(worst, 0 if rp.replay(f, env_factory=traced_factory(log)).ok else 1)
-            o = rp.read(f)["outcome"]
-            row.append(("success" if o["success"] else o["failure"], log))
-        pairs.append((row[0][0], row[1][0], row[0][1], row[1][1]))
+        (ra, oa, _, la), (rb, ob, _, lb) = _traced(path), _traced(twin)
+        worst = max(worst, 0 if ra.ok and rb.ok else 1)
+        pairs.append((oa, ob, la, lb))
     for (oa, ob), cls in sorted(offsets(pairs, steps).items(), key=lambda kv: -kv[1]["n"]):
         print(f"== A {oa}, B {ob}: {cls['n']} pairs")
         for k in steps:
@@ -106,8 +111,6 @@ def _versus(paths: list, other: Path, steps: list) -> int:
 
 
 def main(argv=None) -> int:
-    from hrc_bench.evaluation import replay as rp
-
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("replays", nargs="+", help="replay files (<run>/replays/<episode>.json.gz)")
     ap.add_argument("--all", action="store_true", help="print every step, not only the last five")
@@ -120,19 +123,17 @@ def main(argv=None) -> int:
         return _versus(a.replays, a.versus, [int(k) for k in a.steps.split(",")])
     worst = 0
     for path in a.replays:
-        log: list = []
-        report = rp.replay(path, env_factory=traced_factory(log))
-        out = rp.read(path)["outcome"]
+        report, outcome, n_steps, log = _traced(path)
         worst = max(worst, 0 if report.ok else 1)
         if a.summary:
             s = summary(log, a.threshold)
             where = "  ".join(f"{b} ({x:+.2f}, {y:+.2f})" for b, (x, y) in s["poses"].items())
-            print(f"{Path(path).name}  {'success' if out['success'] else out['failure']:>9} {out['steps']:3d} steps  "
+            print(f"{Path(path).name}  {outcome:>9} {n_steps:3d} steps  "
                   f"first contact {s['first'] or '-':>3}  peak {s['peak']:6.1f} N ({s['peak_body']})  {where}"
                   f"{'' if report.ok else '  REPLAY DIFFERS'}")
             continue
         first = summary(log, a.threshold)["first"]
-        print(f"== {path}: {'success' if out['success'] else out['failure']} after {out['steps']} steps; "
+        print(f"== {path}: {outcome} after {n_steps} steps; "
               f"first wall contact > {a.threshold:g} N at step {first}; {report.verdict().splitlines()[0]}")
         for k, (w, poses) in enumerate(log):
             if a.all or k >= len(log) - 5:
