@@ -21,6 +21,8 @@ Outputs, all regenerated from the records (never edited by hand):
 - The cognition track (evaluation/cognition_track.py): each agent's records with other anchors, paired with its
   own oracle record on the same episodes, with the anchor metrics (planning failures, fallbacks, clearance).
 - SR by partner model and by partner model × category (the cells protocol v2's ranges are calibrated on).
+- How much the policy decides (evaluation/agreement.py): per section, the shared episodes every contestant
+  record wins, every one loses, and the rest, with the mean pairwise discordance and the reference's headroom.
 - Archived: once any record uses the newest protocol (``evaluation/manifest.py`` ``PROTOCOLS``), records of an
   older one leave every table, pairing and warning and are listed, one row each, in their own section
   (:func:`current_protocol`).
@@ -52,6 +54,7 @@ from hrc_bench.evaluation.behaviour import canonical_digest, same_behaviour
 from hrc_bench.evaluation import stats
 from hrc_bench.evaluation import crossplay
 from hrc_bench.evaluation import generalization
+from hrc_bench.evaluation import agreement
 from hrc_bench.evaluation.cognition_track import HEAD as COGNITION_HEAD, NOTE as COGNITION_NOTE, cells as track_cells, \
     cognition_track
 from hrc_bench.evaluation.log import atomic_write_text
@@ -319,7 +322,11 @@ def _tables(recs: list[dict]) -> dict:
                 a = p.scenarios.get(s)
                 cells += [_sr_cell(a), _ms_cell(a["gamma_mean"], a["gamma_std"]) if a else "--"]
             abl_rows.append([esc(variant), esc(k[0]), esc(k[1])] + cells)
+    refs = [a for a in ids if _is_reference(main[(a, "oracle")])]
+    agree = agreement.table([r for a in ids if a not in refs for r in sorted(main[(a, "oracle")], key=_seed_order)],
+                            [r for a in refs for r in sorted(main[(a, "oracle")], key=_seed_order)], esc)
     return {"team": team_rows, "ids": ids, "heads": heads, "pooled": pooled, "rows": rows, "sr": sr,
+            "agreement": agree,
             "gamma": gamma, "tilt": tilt,
             "partners": partner_rows, "partner_cells": cell_rows, "iqm": iqm_rows, "abl": abl_rows, "abl_sids": abl_sids}
 
@@ -799,6 +806,18 @@ TRACKS_NOTE = ("The tables above hold the rows that do not learn and any learned
 PARTNERS_TITLE = "Success rate by partner model (SR %, Wilson 95 % interval, all scenarios pooled)"
 
 
+def agreement_title(split: str | None) -> str:
+    return "How much the policy decides: episodes every contestant ends alike" + (f" (split {split})" if split else "")
+
+
+def _agreement_markdown(t: dict, level: str = "## ") -> list[str]:
+    a = t.get("agreement")
+    if not a or not a.rows:
+        return []
+    return [f"{level}{esc(agreement_title(t.get('split')))}", "", _md_table(agreement.HEAD, a.rows), "",
+            agreement.summary(a) + " " + agreement.NOTE, ""]
+
+
 def _tracks_markdown(t: dict) -> list[str]:
     """One section per training track: its SR table, its statistics v2 (paired against robot-script) and its
     SR by partner model (where a track's agents gain or lose against the baselines)."""
@@ -808,7 +827,7 @@ def _tracks_markdown(t: dict) -> list[str]:
         parts += [f"## {esc(track_title(name))}", "", _md_table(h + ["Arch. gain Δ"], tt["sr"]), ""]
         parts += [line.replace("## ", "### ", 1) if line.startswith("## ") else line for line in _v2_markdown(v2)]
         parts += [f"### {PARTNERS_TITLE}", "", _md_table(["Partner model", "Episodes"] + tt["heads"], tt["partners"]),
-                  ""]
+                  ""] + _agreement_markdown(tt, "### ")
     return parts + ([TRACKS_NOTE, ""] if parts else [])
 
 
@@ -833,7 +852,7 @@ def render_markdown(t: dict, rep: Report, plots: list[str]) -> str:
                   _md_table(["Partner model", "Episodes"] + t["heads"], t["partners"]), "",
                   "## Success rate by partner model × category (SR %, Wilson 95 % interval, descriptive)", "",
                   _md_table(["Partner model", "Category", "Episodes"] + t["heads"], t["partner_cells"]), "",
-                  CELLS_NOTE, "",
+                  CELLS_NOTE, ""] + _agreement_markdown(t) + [
                   "## Team: fluency and human safety (descriptive; episodes pooled, n = episodes with the metric)",
                   "", _md_table(["Metric"] + t["heads"], t["team"]), "",
                   "Defined in `hrc_bench/task/team.py` (Hoffman's fluency measures; the 140 N hand limit of "
@@ -903,6 +922,14 @@ def _generalization_html(v2: dict) -> list[str]:
             f"<p>{esc(generalization.NOTE)}</p>"]
 
 
+def _agreement_html(t: dict, tag: str = "h2") -> list[str]:
+    a = t.get("agreement")
+    if not a or not a.rows:
+        return []
+    return [f"<{tag}>{esc(agreement_title(t.get('split')))}</{tag}>", _html_table(agreement.HEAD, a.rows),
+            f"<p>{agreement.summary(a)} {esc(agreement.NOTE)}</p>"]
+
+
 def render_html(t: dict, rep: Report, plots: list[str]) -> str:
     h = ["Category", "Scenario"] + t["heads"]
     spans = lambda text: re.sub(r"`([^`]*)`", r"<code>\1</code>", text)
@@ -937,7 +964,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
                          f"<p>{paired_verdict(tpc['rows'])}</p>"] + _seed_pairs_html(tpc)
             body += _generalization_html(tv2)
             body += [f"<h3>{esc(PARTNERS_TITLE)}</h3>",
-                     _html_table(["Partner model", "Episodes"] + tt["heads"], tt["partners"])]
+                     _html_table(["Partner model", "Episodes"] + tt["heads"], tt["partners"])] + _agreement_html(tt, "h3")
         if t.get("tracks"):
             body += [f"<p>{esc(TRACKS_NOTE)}</p>"]
         body += ["<h2>Completion time Γ (s)</h2>", _html_table(h, t["gamma"]),
@@ -946,7 +973,7 @@ def render_html(t: dict, rep: Report, plots: list[str]) -> str:
                  _html_table(["Partner model", "Episodes"] + t["heads"], t["partners"]),
                  "<h2>Success rate by partner model × category</h2>",
                  _html_table(["Partner model", "Category", "Episodes"] + t["heads"], t["partner_cells"]),
-                 f"<p>{esc(CELLS_NOTE)}</p>",
+                 f"<p>{esc(CELLS_NOTE)}</p>"] + _agreement_html(t) + [
                  "<h2>Team: fluency and human safety</h2>", _html_table(["Metric"] + t["heads"], t["team"])]
     if t["iqm"]:
         body += ["<h2>IQM over training seeds</h2>", _html_table(IQM_HEAD, t["iqm"])]
@@ -1233,6 +1260,8 @@ def render(folder: str | Path = "leaderboard", replays: str | Path | None = None
     t = _tables([r for r in recs if r["split"] == primary])
     t["split"], t["v2"] = primary, stats_v2(recs)
     t["tracks"] = [(name, _tables([r for r in g if r["split"] == primary]), stats_v2(g)) for name, g in by_track.items()]
+    for _, tt, _ in t["tracks"]:
+        tt["split"] = primary
     t["cognition"] = cognition_track([r for r in recs if not is_training_record(r)], _groups, _seed_order, _order)
     t["crossplay"] = crossplay.matrices(xp + evaluated)
     t["records"] = record_rows([(p, r) for p, r in rep.records if id(r) not in old], kept=every + xp)

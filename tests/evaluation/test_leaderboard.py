@@ -685,3 +685,17 @@ def test_a_protocol_v1_train_record_is_still_refused(tmp_path):
     write(tmp_path, "happo-train.json", r)
     rep = leaderboard.render(tmp_path)
     assert [p for p, _ in rep.bad] == ["results/happo-train.json"] and "protocol v1's training split" in rep.bad[0][1]
+
+
+def test_the_board_counts_the_episodes_every_contestant_ends_alike(tmp_path):
+    write(tmp_path, "script.json", make_record("robot-script-v0", {"S11": 60}, n=10))      # wins episodes 0-5
+    write(tmp_path, "ppo0.json", make_record("ppo-v0", {"S11": 40}, n=10, train_seed=0))   # wins 0-3
+    write(tmp_path, "ppo1.json", make_record("ppo-v0", {"S11": 50}, n=10, train_seed=1))   # wins 0-4
+    rep = leaderboard.render(tmp_path)
+    md = rep.readme.read_text()
+    section = md.split("## How much the policy decides")[1]
+    overall = next(line for line in section.splitlines() if line.startswith("| **Overall**"))
+    # 10 episodes: 0-3 won by all, 6-9 lost by all, 4-5 differ; pairs differ on 2, 1 and 1 of 10 -> 13.3 %
+    assert overall.split(" | ")[1:6] == ["10", "4", "4", "2", "13.3"]
+    assert "3 contestant records on 10 shared episodes (robot-script-v0, ppo-v0 seed 0, ppo-v0 seed 1)" in section
+    assert "How much the policy decides" in rep.html.read_text()
