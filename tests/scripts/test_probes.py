@@ -1,9 +1,10 @@
 """The item-5 probes' own pieces (scripts/probe_force_observability.py, scripts/probe_exploration_noise.py,
-scripts/probe_distillation.py)."""
+scripts/probe_distillation.py, scripts/probe_pace_match.py)."""
 import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 
@@ -153,3 +154,38 @@ def test_a_student_fitted_on_noise_explains_nothing_held_out(tmp_path):
     rng = np.random.default_rng(1)
     x, y = rng.standard_normal((800, 210)).astype(np.float32), rng.standard_normal((800, 11)).astype(np.float32)
     assert distill.fit(x, y, tmp_path / "n.pt", epochs=20)["held_out_r2"] < 0.1
+
+
+def test_pace_match_walks_at_the_partners_observed_share_of_the_nominal_pace_with_a_floor():
+    import probe_pace_match as pm
+    from hrc_bench.task.observation import DIM, SLICES
+    agent = pm.pace_match("0.3")
+    assert agent.privileged and agent.nominal == "privileged"
+    u = np.r_[0.3, 0.0, 0.2, np.zeros(8)]
+    o = np.zeros(DIM)
+    o[SLICES["ptn_vel"]] = [0.15, 0.0]                            # the partner walks at half the pace
+    agent.observe_privileged({"g1_nominal": u})
+    a = agent.act({"g1": o})["g1"]
+    assert np.isclose(a[0], -0.5 * 0.3 / 0.30) and np.isclose(a[2], -0.5 * 0.2 / 0.40) and np.all(a[3:] == 0)
+    o[SLICES["ptn_vel"]] = [0.0, 0.0]                             # it stands: the floor, at most 0.5 per step
+    assert np.isclose(agent.pace(o[SLICES["ptn_vel"]], u), 0.3)
+    o[SLICES["ptn_vel"]] = [0.0, 0.6]                             # faster than the plan: never above 1
+    assert agent.pace(o[SLICES["ptn_vel"]], u) == 0.8 and agent.pace(o[SLICES["ptn_vel"]], u) == 1.0
+
+
+def test_pace_match_observed_reads_nothing_privileged_and_estimates_the_nominal_from_its_own_motion():
+    import probe_pace_match as pm
+    from hrc_bench.task.observation import DIM, SLICES
+    agent = pm.pace_match("0.3@observed")
+    assert not agent.privileged                                   # the evaluation hands it no privileged state
+    o = np.zeros(DIM)
+    o[SLICES["ego_yaw"]] = np.pi / 2                              # heading 90 degrees left of the goal's
+    o[SLICES["ego_vel"]] = [0.0, 0.3]                             # moving along the goal frame's y: straight ahead
+    assert np.allclose(agent.observed_nominal(o), [0.3, 0.0, 0.0])
+    o[SLICES["ptn_vel"]] = [0.15, 0.0]
+    a = agent.act({"g1": o})["g1"]
+    assert np.isclose(a[0], -0.5) and abs(a[1]) < 1e-9 and a[2] == 0
+    # next step: the same own velocity came with a residual of -0.5 * 0.30 m/s, so u_base was 0.45 m/s ahead
+    assert np.allclose(agent.observed_nominal(o), [0.45, 0.0, 0.0])
+    with pytest.raises(SystemExit, match="valid: privileged, observed"):
+        pm.pace_match("0.3@oracle")
