@@ -44,6 +44,9 @@ class Agreement:
     references: list[str] = field(default_factory=list)
     left_out: list[str] = field(default_factory=list)
     episodes: int = 0
+    counts: dict = field(default_factory=dict)
+    """``{partner model (and "overall"): (episodes, all win, all lose, differ, mean pairwise discordance as a
+    share, lost by all and won by a reference)}``, the numbers behind ``rows``."""
 
 
 def label(r: dict) -> str:
@@ -91,8 +94,10 @@ def table(contestants: list[dict], references: list[dict], esc=str) -> Agreement
     fmt = lambda name, c: [esc(name), str(c[0]), str(c[1]), str(c[2]), str(c[3]),
                            "--" if c[4] != c[4] else f"{100 * c[4]:.1f}", str(c[5]) if refs else "--"]
     for m in sorted(set(models.values())):
-        out.rows.append(fmt(m, _count([k for k in keys if models[k] == m], won, ref)))
-    out.rows.append(fmt("**Overall**", _count(keys, won, ref)))
+        out.counts[m] = tuple(_count([k for k in keys if models[k] == m], won, ref))
+        out.rows.append(fmt(m, out.counts[m]))
+    out.counts["overall"] = tuple(_count(keys, won, ref))
+    out.rows.append(fmt("**Overall**", out.counts["overall"]))
     out.policies, out.references, out.episodes = [esc(label(r)) for r in same], [esc(label(r)) for r in refs], len(keys)
     return out
 
@@ -102,3 +107,42 @@ def summary(a: Agreement) -> str:
     s = (f"{len(a.policies)} contestant records on {a.episodes} shared episodes ({', '.join(a.policies)})"
          + (f"; reference: {', '.join(a.references)}" if a.references else "; no reference record") + ".")
     return s + (f" Left out (another manifest): {', '.join(a.left_out)}." if a.left_out else "")
+
+
+def plot(a: Agreement, path, title: str) -> bool:
+    """A horizontal stacked bar per partner model (and overall), in shares of its episodes: every contestant
+    record won, they differ, every record lost (the part of it a reference won hatched); written to ``path``
+    (PNG). False (nothing written) when the table is empty."""
+    if not a.counts:
+        return False
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [m for m in a.counts if m != "overall"] + ["overall"]
+    c = {m: a.counts[m] for m in names}
+    share = lambda i: [100 * c[m][i] / c[m][0] for m in names]
+    won, lost, differ = share(1), share(2), share(3)
+    ref = [100 * c[m][5] / c[m][0] for m in names]
+    y = range(len(names))[::-1]
+    with plt.rc_context({"text.parse_math": False, "text.usetex": False}):
+        fig, ax = plt.subplots(figsize=(7, 0.45 * len(names) + 1.2), dpi=100)
+        ax.barh(y, won, color="#4c9a5b", label="every contestant record won")
+        ax.barh(y, differ, left=won, color="#bbbbbb", label="records differ")
+        left = [w + d for w, d in zip(won, differ)]
+        ax.barh(y, lost, left=left, color="#c0504d", label="every record lost")
+        if a.references:
+            ax.barh(y, ref, left=left, color="none", edgecolor="#5a1a18", hatch="//", linewidth=0,
+                    label="... of which a reference won")
+        ax.set_yticks(list(y), [f"{m} (n={c[m][0]})" for m in names])
+        ax.set_xlabel("share of the shared episodes (%)")
+        ax.set_xlim(0, 100)
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.12), ncol=2, frameon=False)
+        fig.tight_layout()
+        tmp = path.with_name(f".{path.name}.tmp.png")
+        fig.savefig(tmp)
+        plt.close(fig)
+        tmp.replace(path)
+    return True

@@ -1098,6 +1098,13 @@ def render_plots(t: dict, folder: Path) -> list[str]:
             plt.close(fig)
             tmp.replace(out_dir / "performance_profile.png")
             written.append("plots/performance_profile.png")
+        for name, tt in [(None, t)] + [(n, tt) for n, tt, _ in t.get("tracks", [])]:
+            fname = "agreement.png" if name is None else f"agreement_track{name}.png"
+            a = tt.get("agreement")
+            if a and agreement.plot(a, out_dir / fname, "Episodes every contestant ends alike"
+                                    + ("" if name is None else f", track {name}")
+                                    + f" ({t.get('split')}, {len(a.policies)} contestant records)"):
+                written.append(f"plots/{fname}")
     return written
 
 

@@ -50,9 +50,17 @@ def test_records_on_another_manifest_are_left_out_and_named():
     assert "Left out (another manifest): happo-v0 seed 3, privileged-v5." in agreement.summary(a)
 
 
-def test_one_contestant_gives_no_table():
-    assert agreement.table([rec("robot-script-v0", [1, 0])], []).rows == []
-    assert agreement.table([], []).rows == []
+def test_one_contestant_gives_no_table_and_no_plot(tmp_path):
+    one = agreement.table([rec("robot-script-v0", [1, 0])], [])
+    assert one.rows == [] and agreement.table([], []).rows == []
+    assert not agreement.plot(one, tmp_path / "a.png", "t") and not (tmp_path / "a.png").exists()
+
+
+def test_the_plot_is_written_where_asked(tmp_path):
+    a = agreement.table([rec("robot-script-v0", [1, 0, 1]), rec("ppo-v0", [1, 0, 0], seed=0)],
+                        [rec("privileged-v5", [1, 1, 1], reference=True)])
+    assert a.counts["overall"][:4] == (3, 1, 1, 1)
+    assert agreement.plot(a, tmp_path / "a.png", "t") and (tmp_path / "a.png").stat().st_size > 0
 
 
 def test_record_text_is_escaped():

@@ -699,3 +699,4 @@ def test_the_board_counts_the_episodes_every_contestant_ends_alike(tmp_path):
     assert overall.split(" | ")[1:6] == ["10", "4", "4", "2", "13.3"]
     assert "3 contestant records on 10 shared episodes (robot-script-v0, ppo-v0 seed 0, ppo-v0 seed 1)" in section
     assert "How much the policy decides" in rep.html.read_text()
+    assert (tmp_path / "plots" / "agreement.png").stat().st_size > 0 and "plots/agreement.png" in md
