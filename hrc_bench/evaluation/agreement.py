@@ -81,14 +81,15 @@ def table(contestants: list[dict], references: list[dict], esc=str) -> Agreement
     out = Agreement()
     if not contestants:
         return out
-    base = set(_outcomes(contestants[0]))
-    same = [r for r in contestants if set(_outcomes(r)) == base]
-    out.left_out = [esc(label(r)) for r in contestants if set(_outcomes(r)) != base]
-    refs = [r for r in references if base <= set(_outcomes(r))]
-    out.left_out += [esc(label(r)) for r in references if not base <= set(_outcomes(r))]
+    outcome = {id(r): _outcomes(r) for r in contestants + references}     # once per record
+    base = set(outcome[id(contestants[0])])
+    same = [r for r in contestants if set(outcome[id(r)]) == base]
+    refs = [r for r in references if base <= set(outcome[id(r)])]
+    kept = {id(r) for r in same + refs}
+    out.left_out = [esc(label(r)) for r in contestants + references if id(r) not in kept]
     if len(same) < 2:
         return out
-    won, ref = [_outcomes(r) for r in same], [_outcomes(r) for r in refs]
+    won, ref = [outcome[id(r)] for r in same], [outcome[id(r)] for r in refs]
     models = {stats.episode_key(e): _model(same[0], e) for e in same[0]["episodes"]}
     keys = sorted(base)
     fmt = lambda name, c: [esc(name), str(c[0]), str(c[1]), str(c[2]), str(c[3]),
