@@ -284,8 +284,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "eval by default, the track's first profile with --track (docs/TRAINING.md); speeds "
                         "and fidelity gaps in docs/BENCHMARKS.md")
     parser.add_argument("--reward", default=d.reward, choices=REWARD_VERSIONS,
-                        help="reward version of the envs: v1 (the paper's progress, tilt and drop terms) or v2 "
-                             "(adds heading, success and failure terms; hrc_bench/task/reward.py)")
+                        help="reward version of the envs: v1 (the paper's progress, tilt and drop terms), v2 "
+                             "(adds heading, success and failure terms) or v3 (v1 plus a dense cost of the "
+                             "internal force a partner lets go under; hrc_bench/task/reward.py)")
     parser.add_argument("--init-log-std", type=float, default=d.init_log_std,
                         help="initial log-std of the actors (a residual policy on a working nominal "
                              "controller explores best close to it)")

@@ -66,7 +66,8 @@ class TrainConfig:
     anchors: str = "oracle"                   #: anchor provider of the default env factory
     profile: str = "eval"                     #: fidelity profile of the sub-envs (hrc_bench.env.config.PROFILES)
     reward: str = RewardConfig.version        #: reward version of the sub-envs (hrc_bench/task/reward.py VERSIONS):
-    #: "v1" the paper's progress/tilt/drop, "v2" adds heading, success and failure terms; a track may tune it
+    #: "v1" the paper's progress/tilt/drop, "v2" adds heading, success and failure terms, "v3" v1 plus a dense
+    #: internal-force cost; a track may tune it
     partner_weights: dict = field(default_factory=dict)  #: train-partner model -> times each of its partners
     #: appears in the task cycle (absent: 1); over-samples hard partners. Needs a scripted partner (ppo).
     partner_protocol: str = "v1"              #: train partners: "v1" (the fixed train list) or "v2" (per-episode

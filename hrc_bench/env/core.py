@@ -22,6 +22,7 @@ from hrc_bench.humans.base import make_partner
 from hrc_bench.humans.side import HumanSide
 from hrc_bench.scenario import load_scenario
 from hrc_bench.task import observation as O
+from hrc_bench.task.team import grasp_axis
 from hrc_bench.task.transport import TransportTask
 from hrc_bench.world.world import AGENTS, StepReadings, World
 
@@ -108,7 +109,8 @@ class HRCCore:
             snap = self.snapshot = self.sensing.read(task.spec, obj)
         task.sample_team(snap.states["g1"], snap.states["human"], obj, r.hand_force["human"])
         rew, terms, terminated, truncated = task.judge(obj, snap.states["g1"], r.wall_force, self.cognition.path,
-                                                        world.body("human").holds)
+                                                        world.body("human").holds,
+                                                        inputs.squeeze(self, grasp_axis(task.spec, obj.yaw)))
         with timed(self.timers, "cognition"):
             replanned = self.cognition.update(task.t, snap.views, obj.pose2d)
         if replanned:

@@ -23,6 +23,14 @@ Versions (``RewardConfig.version``, recorded with the env config in every result
   κ = 10 per rad (turning 20° toward the goal earns ≈ 3.5, as 0.35 m of progress does), S = 50 (about the
   progress of a whole 5 m transport), P = 25 for tilt, collision, balance, release and timeout. Every step's
   ``terms`` has all six keys.
+- ``"v3"`` points at what makes a partner let go, which v1 charges only once it has (drops and releases are
+  most of protocol v2's losses; docs/TRAINING.md, item 5): v1's three terms plus a dense cost of the internal
+  force, the quantity a partner's ``tolerance_n`` is judged on (humans/base.py ``ForceTolerance``),
+    force = −η·max(|F| − F₀, 0),
+  F [N] the internal force of the two agents' grip over the policy step (> 0 they push, < 0 they pull against
+  each other through the object; task/team.py ``internal_force``). η = 0.05 per N, F₀ = 5 N (below every
+  train partner's tolerance, 5–30 N): −0.5 a step at 15 N, −1 at 25 N, against ≈ 1.75 for a step of
+  progress at the plan's pace and 50 for a drop. ``terms`` = {progress, tilt, drop, force}.
 """
 from __future__ import annotations
 
@@ -34,14 +42,15 @@ import numpy as np
 from hrc_bench.task.nominal import closest_on_path
 
 
-VERSIONS = ("v1", "v2")
+EXTRA_TERMS = {"v1": (), "v2": ("heading", "success", "failure"), "v3": ("force",)}  #: each version's terms beyond v1's three
+VERSIONS = tuple(EXTRA_TERMS)
 FAILURE_PENALTY = {"drop": 0.0, "tilt": 25.0, "collision": 25.0, "balance": 25.0, "release": 25.0, "timeout": 25.0, "physics": 0.0}
 
 
 @dataclass
 class RewardConfig:
-    """version: "v1" or "v2" (module docstring). alpha [1/m], beta [1/m], gamma, reach_radius [m]: v1's.
-    kappa [1/rad], success_bonus, failure_penalty {cause: penalty}: v2's."""
+    """version: one of VERSIONS (module docstring). alpha [1/m], beta [1/m], gamma, reach_radius [m]: v1's.
+    kappa [1/rad], success_bonus, failure_penalty {cause: penalty}: v2's. eta [1/N], force_deadband_n [N]: v3's."""
 
     alpha: float = 10.0
     beta: float = 2.0
@@ -51,6 +60,8 @@ class RewardConfig:
     kappa: float = 10.0
     success_bonus: float = 50.0
     failure_penalty: dict = field(default_factory=lambda: dict(FAILURE_PENALTY))
+    eta: float = 0.05
+    force_deadband_n: float = 5.0
 
     def __post_init__(self):
         if self.version not in VERSIONS:
@@ -82,20 +93,20 @@ class RewardTracker:
 
     def zero_terms(self) -> dict:
         """Every term of this version at 0.0 (a step that earned nothing, e.g. a physics failure)."""
-        keys = ("progress", "tilt", "drop") + (("heading", "success", "failure") if self.cfg.version == "v2" else ())
-        return dict.fromkeys(keys, 0.0)
+        return dict.fromkeys(("progress", "tilt", "drop") + EXTRA_TERMS[self.cfg.version], 0.0)
 
     def terminal(self, success: bool, failure: str | None) -> dict:
-        """The v2 outcome terms for the step an episode ends on (v1: none)."""
-        if self.cfg.version == "v1":
+        """The v2 outcome terms for the step an episode ends on (v1, v3: none)."""
+        if self.cfg.version != "v2":
             return {}
         return {"success": self.cfg.success_bonus if success else 0.0,
                 "failure": -float(self.cfg.failure_penalty.get(failure, 0.0)) if failure else 0.0}
 
     def step(self, obj_xy: np.ndarray, corners_z: np.ndarray, dropped: bool,
-             yaw: float | None = None) -> tuple[float, dict]:
+             yaw: float | None = None, internal_force_n: float = 0.0) -> tuple[float, dict]:
         """The step's reward and its terms. obj_xy (2,) [m]; corners_z (4,) top-face corner heights [m];
-        dropped: the drop event; yaw: the object's heading [rad] (v2's heading term)."""
+        dropped: the drop event; yaw: the object's heading [rad] (v2's heading term); internal_force_n: the
+        internal force over the step [N] (v3's force term)."""
         w = self.path[self.k]
         _, _, dev = closest_on_path(self.path, obj_xy)
         progress = float(np.linalg.norm(w - self.prev) - np.linalg.norm(w - obj_xy)) if dev <= self.corridor else 0.0
@@ -113,4 +124,6 @@ class RewardTracker:
                     heading = self.cfg.kappa * (self.prev_yaw_err - err)
                 self.prev_yaw_err = err
             terms.update(heading=heading, success=0.0, failure=0.0)
+        elif self.cfg.version == "v3":
+            terms["force"] = -self.cfg.eta * max(abs(float(internal_force_n)) - self.cfg.force_deadband_n, 0.0)
         return float(sum(terms.values())), terms

@@ -85,15 +85,17 @@ class TransportTask:
         self.team.add(g1.base_vel_xy, human.base_vel_xy, obj.vel[:2], hand_force)
 
     def judge(self, obj, g1, wall_force: dict, path: np.ndarray,
-              partner_holds: bool = True) -> tuple[float, dict, bool, bool]:
+              partner_holds: bool = True, internal_force_n: float = 0.0) -> tuple[float, dict, bool, bool]:
         """Reward, its terms, terminated, truncated of the step just recorded. obj: the object's state; g1:
         the G1's state; wall_force: ``{body: mean wall force [N]}``; path (N, 2): the anchor path [m];
-        partner_holds: the human holds the object with at least one hand at the end of the step."""
+        partner_holds: the human holds the object with at least one hand at the end of the step;
+        internal_force_n: the step's internal force [N] (task/team.py; reward v3's force term)."""
         spec, cfg = self.spec, self.cfg
         self.released_s = 0.0 if partner_holds else self.released_s + 1.0 / cfg.policy_hz
         if not self.dropped and spec.object.carried and obj.pos[2] < spec.object.carry_height - cfg.drop_height:
             self.dropped = True
-        rew, terms = self.reward.step(obj.pos[:2], obj.corners[:, 2], self.dropped, yaw=obj.yaw)
+        rew, terms = self.reward.step(obj.pos[:2], obj.corners[:, 2], self.dropped, yaw=obj.yaw,
+                                      internal_force_n=internal_force_n)
         self.tracker.deviation(closest_on_path(path, obj.pos[:2])[2])
         failure = None
         if self.dropped:

@@ -5,23 +5,25 @@ import numpy as np
 import pytest
 
 from hrc_bench.errors import UnknownNameError
+from hrc_bench.task.reward import EXTRA_TERMS
 from hrc_bench_agents import cli_train
 from hrc_bench_agents.common.config import TrainConfig
 
 
-def test_reward_v2_reaches_every_sub_env_and_its_terms_and_the_config():
-    cfg = TrainConfig(agent="ppo", scenarios=("HRC-S11-v0",), num_envs=2, learners=("g1",), reward="v2")
+@pytest.mark.parametrize("version", ["v2", "v3"])
+def test_a_reward_version_reaches_every_sub_env_and_its_terms_and_the_config(version):
+    cfg = TrainConfig(agent="ppo", scenarios=("HRC-S11-v0",), num_envs=2, learners=("g1",), reward=version)
     envs = [f() for f in cli_train.default_env_fns(cfg)]
     try:
         for env in envs:
-            assert env.describe()["config"]["reward"]["version"] == "v2"
+            assert env.describe()["config"]["reward"]["version"] == version
             env.reset(seed=3)
             _, _, _, _, infos = env.step({"g1": np.zeros(11, np.float32)})
-            assert {"heading", "success", "failure"} <= set(infos["g1"]["reward_terms"])
+            assert set(infos["g1"]["reward_terms"]) == {"progress", "tilt", "drop", *EXTRA_TERMS[version]}
     finally:
         for env in envs:
             env.close()
-    assert TrainConfig.from_dict(cfg.to_dict()).reward == "v2"
+    assert TrainConfig.from_dict(cfg.to_dict()).reward == version
 
 
 def test_default_reward_is_v1_and_builds_the_env_as_evaluation_does():
@@ -39,7 +41,7 @@ def test_reward_flag_is_parsed_and_an_unknown_version_refused_with_the_valid_one
     assert cli_train.config_from_args(args).reward == "v2"
     with pytest.raises(SystemExit):
         parser.parse_args(["--agent", "ppo", "--steps", "8", "--reward", "v9"])
-    with pytest.raises(UnknownNameError, match="valid: v1, v2"):
+    with pytest.raises(UnknownNameError, match="valid: v1, v2, v3"):
         TrainConfig(reward="v9")
 
 

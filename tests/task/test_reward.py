@@ -65,8 +65,46 @@ def test_v2_outcome_terms():
 def test_pushed_objects_have_no_tilt_term_and_unknown_versions_are_named():
     t = tracker(carried=False)
     assert t.step(np.array([0.1, 0.0]), np.array([0.1, -0.1, 0.1, -0.1]), False)[1]["tilt"] == 0.0
-    with pytest.raises(UnknownNameError, match="v2"):
-        RewardConfig(version="v3")
+    with pytest.raises(UnknownNameError, match="v3"):
+        RewardConfig(version="v9")
+
+
+def test_v3_force_term_charges_the_internal_force_above_its_deadband_either_sign():
+    t = tracker("v3")
+    for force, cost in ((0.0, 0.0), (5.0, 0.0), (-4.9, 0.0), (15.0, 0.5), (-25.0, 1.0)):
+        r, terms = t.step(np.array([0.0, 0.0]), FLAT, False, internal_force_n=force)
+        assert set(terms) == {"progress", "tilt", "drop", "force"}
+        assert terms["force"] == pytest.approx(-cost) and r == pytest.approx(sum(terms.values()))
+    _, terms = tracker("v3", eta=0.2, force_deadband_n=10.0).step(np.array([0.2, 0.0]), FLAT, False,
+                                                                  internal_force_n=12.0)
+    assert terms["force"] == pytest.approx(-0.4) and terms["progress"] == pytest.approx(2.0)
+    assert t.terminal(True, None) == {} and t.zero_terms() == dict.fromkeys(("progress", "tilt", "drop", "force"), 0.0)
+    _, terms = tracker("v1").step(np.array([0.0, 0.0]), FLAT, False, internal_force_n=50.0)
+    assert "force" not in terms                                           # v1 and v2 never see it
+
+
+def test_v3_charges_the_force_the_partner_feels():
+    """In the env, the force term is of the internal force the privileged state reports for the same step
+    (what the partner's tolerance is judged on at its next act)."""
+    import hrc_bench
+    env = hrc_bench.parallel_env("HRC-S21-v0", human="follower", learners=("g1",),
+                                 config={"reward": {"version": "v3", "force_deadband_n": 0.0}})
+    try:
+        env.reset(seed=0)
+        seen = []
+        for k in range(12):
+            a = np.zeros(11, np.float32)
+            a[0] = 1.0 if k % 4 < 2 else -1.0                            # surge forward and back: the grip works
+            _, rew, term, trunc, info = env.step({"g1": a})
+            force = env.privileged_state()["internal_force"]
+            seen.append(abs(force))
+            assert info["g1"]["reward_terms"]["force"] == pytest.approx(-0.05 * abs(force))
+            assert rew["g1"] == pytest.approx(sum(info["g1"]["reward_terms"].values()))
+            if term["g1"] or trunc["g1"]:
+                break
+    finally:
+        env.close()
+    assert max(seen) > 1.0                                                # a real force was charged
 
 
 def test_v2_reaches_the_env_and_its_info():
