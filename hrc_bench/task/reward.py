@@ -96,8 +96,8 @@ class RewardTracker:
         return dict.fromkeys(("progress", "tilt", "drop") + EXTRA_TERMS[self.cfg.version], 0.0)
 
     def terminal(self, success: bool, failure: str | None) -> dict:
-        """The v2 outcome terms for the step an episode ends on (v1, v3: none)."""
-        if self.cfg.version != "v2":
+        """The outcome terms for the step an episode ends on, for a version that has them (v2; v1, v3: none)."""
+        if "success" not in EXTRA_TERMS[self.cfg.version]:
             return {}
         return {"success": self.cfg.success_bonus if success else 0.0,
                 "failure": -float(self.cfg.failure_penalty.get(failure, 0.0)) if failure else 0.0}
