@@ -1,7 +1,7 @@
 """Learning curves from a training run's TensorBoard log: episode return and success rate vs env steps.
 
     python scripts/plot_learning_curves.py runs/train/*-s* --baseline 0.794 --out docs/img/learning_curves.png
-    python scripts/plot_learning_curves.py docs/curves/track100k-*/training --table   # landed track runs
+    python scripts/plot_learning_curves.py docs/curves/track100k-*/training --table   # landed track runs (a table, no figure)
 
 Runs of the same agent (from their config.json) are drawn as one curve: the mean over seeds of the
 EMA-smoothed per-iteration values, with the min–max band across seeds.
@@ -119,13 +119,17 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="training output folders (runs/train/<agent>-s<seed>), or a landed "
                     "track run's training log (docs/curves/track<TRACK>-<NAME>/training)")
-    ap.add_argument("--out", default="docs/img/learning_curves.png")
+    ap.add_argument("--out", default=None, help="figure to write (default docs/img/learning_curves.png; with "
+                    "--table, none unless given)")
     ap.add_argument("--baseline", type=float, default=None, help="robot-script success rate to draw [0-1]")
     ap.add_argument("--smooth", type=float, default=0.6, help="EMA weight per logged point (0: raw)")
     ap.add_argument("--table", action="store_true", help="also print a Markdown table of the runs")
     a = ap.parse_args()
     if a.table:
         print(run_table(a.runs))
+        if a.out is None:
+            return
+    a.out = a.out or "docs/img/learning_curves.png"
     groups = {}
     for run in a.runs:
         groups.setdefault(agent_of(run), []).append(run)

@@ -9,7 +9,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import plot_learning_curves as script  # noqa: E402
 
 
-def test_the_table_reads_a_landed_training_log_with_success_apart_by_partner(tmp_path):
+def _landed_log(tmp_path):
     from torch.utils.tensorboard import SummaryWriter
     log = tmp_path / "docs/curves/track100k-pcgrad-mix-s0/training"
     (log / "tb").mkdir(parents=True)
@@ -24,6 +24,24 @@ def test_the_table_reads_a_landed_training_log_with_success_apart_by_partner(tmp
                        ("perf/host_probe_us", 160.0 + i % 3)):
             w.add_scalar(tag, v, step)
     w.close()
+    return log
+
+
+def test_the_table_alone_writes_no_figure_and_out_asks_for_one(tmp_path, monkeypatch, capsys):
+    log = _landed_log(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "docs/img").mkdir(parents=True)
+    monkeypatch.setattr(sys, "argv", ["plot_learning_curves.py", str(log), "--table"])
+    script.main()
+    assert "track100k-pcgrad-mix-s0" in capsys.readouterr().out
+    assert not (tmp_path / "docs/img/learning_curves.png").exists()     # a committed figure stays as it is
+    monkeypatch.setattr(sys, "argv", ["plot_learning_curves.py", str(log), "--table", "--out", "t.png"])
+    script.main()
+    assert (tmp_path / "t.png").stat().st_size > 0
+
+
+def test_the_table_reads_a_landed_training_log_with_success_apart_by_partner(tmp_path):
+    log = _landed_log(tmp_path)
     row = script.run_table([str(log)]).splitlines()[-1]
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[:4] == ["track100k-pcgrad-mix-s0", "pcgrad", "3", "15,360"]
